@@ -1,0 +1,274 @@
+"""The TOML configuration: reading (strict, with field-named errors) and writing (commented).
+
+A configuration holds a system and its simulation options. Numbers are SI; strings with units
+are accepted wherever a quantity is expected (``"0.05 mm"``, ``"2000 rpm"``, ``"20 deg"``).
+Unknown keys, missing keys, wrong units and bad values raise
+:class:`~gearrotor.errors.ConfigError` naming the field.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from ..errors import ConfigError
+from ..model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Material, Mesh, Shaft
+from ..model.system import System
+from ..simulation import SimulationOptions
+from ..solvers.base import SolverOptions
+from ..units import to_si
+
+_REQUIRED = object()
+
+
+class _Table:
+    """A TOML table being read: every key must be taken once; what is left is unknown."""
+
+    def __init__(self, data: Any, path: str):
+        if not isinstance(data, dict):
+            raise ConfigError(path, f"expected a table, got {type(data).__name__}")
+        self.data = dict(data)
+        self.path = path
+
+    def field(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def raw(self, key: str, default: Any = _REQUIRED) -> Any:
+        if key not in self.data:
+            if default is _REQUIRED:
+                raise ConfigError(self.field(key), "is missing")
+            return default
+        return self.data.pop(key)
+
+    def quantity(self, key: str, dimension: str, default: Any = _REQUIRED) -> float:
+        v = self.raw(key, default)
+        return v if v is None else to_si(v, dimension, self.field(key))
+
+    def quantities(self, key: str, dimension: str, n: int, default: Any = _REQUIRED) -> tuple[float, ...]:
+        v = self.raw(key, default)
+        if isinstance(v, list):
+            if len(v) != n:
+                raise ConfigError(self.field(key), f"expected {n} values (one per segment), got {len(v)}")
+            return tuple(to_si(x, dimension, f"{self.field(key)}[{i}]") for i, x in enumerate(v))
+        return (to_si(v, dimension, self.field(key)),) * n
+
+    def integer(self, key: str, default: Any = _REQUIRED) -> int | None:
+        v = self.raw(key, default)
+        if v is None:
+            return None
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise ConfigError(self.field(key), f"expected an integer, got {v!r}")
+        return v
+
+    def string(self, key: str, default: Any = _REQUIRED, choices: tuple[str, ...] | None = None) -> str:
+        v = self.raw(key, default)
+        if not isinstance(v, str):
+            raise ConfigError(self.field(key), f"expected a string, got {v!r}")
+        if choices is not None and v not in choices:
+            raise ConfigError(self.field(key), f"unknown value {v!r}; expected one of {list(choices)}")
+        return v
+
+    def boolean(self, key: str, default: Any = _REQUIRED) -> bool:
+        v = self.raw(key, default)
+        if not isinstance(v, bool):
+            raise ConfigError(self.field(key), f"expected true or false, got {v!r}")
+        return v
+
+    def array(self, key: str) -> list:
+        v = self.raw(key, [])
+        if not isinstance(v, list):
+            raise ConfigError(self.field(key), f"expected an array of tables ([[{key}]]), got {type(v).__name__}")
+        return v
+
+    def finish(self) -> None:
+        if self.data:
+            keys = ", ".join(sorted(self.data))
+            raise ConfigError(self.field(sorted(self.data)[0]), f"unknown key(s) {keys}")
+
+
+def _shaft(t: _Table) -> Shaft:
+    name = t.string("name")
+    if "segment_lengths" in t.data:
+        lengths_raw = t.raw("segment_lengths")
+        if not isinstance(lengths_raw, list) or not lengths_raw:
+            raise ConfigError(t.field("segment_lengths"), "expected a non-empty list of lengths")
+        lengths = tuple(to_si(x, "length", f"{t.field('segment_lengths')}[{i}]") for i, x in enumerate(lengths_raw))
+        if "nodes" in t.data or "length" in t.data:
+            raise ConfigError(t.field("segment_lengths"), "give either segment_lengths or nodes and length, not both")
+    else:
+        n = t.integer("nodes")
+        if n is None or n < 2:
+            raise ConfigError(t.field("nodes"), f"a shaft needs at least 2 nodes, got {n!r}")
+        length = t.quantity("length", "length")
+        lengths = (length / (n - 1),) * (n - 1)
+    ns = len(lengths)
+    d = t.quantities("outer_diameter", "length", ns)
+    di = t.quantities("inner_diameter", "length", ns, 0.0)
+    lam = t.quantity("damping_coefficient", "dimensionless", 0.025)
+    m = _Table(t.raw("material", {}), t.field("material"))
+    mat = Material(
+        youngs_modulus=m.quantity("youngs_modulus", "pressure", 2.06e11),
+        shear_modulus=m.quantity("shear_modulus", "pressure", 7.92e10),
+        density=m.quantity("density", "density", 7850.0),
+    )
+    m.finish()
+    t.finish()
+    return Shaft(name, lengths, d, di, mat, lam)
+
+
+def _gear(t: _Table) -> Gear:
+    g = Gear(
+        name=t.string("name"),
+        node=t.integer("node"),
+        teeth=t.integer("teeth"),
+        module=t.quantity("module", "length"),
+        pressure_angle=t.quantity("pressure_angle", "angle", math.radians(20.0)),
+        face_width=t.quantity("face_width", "length"),
+        mass=t.quantity("mass", "mass"),
+        polar_inertia=t.quantity("polar_inertia", "inertia"),
+    )
+    t.finish()
+    return g
+
+
+def _disk(t: _Table) -> Disk:
+    d = Disk(node=t.integer("node"), mass=t.quantity("mass", "mass"), polar_inertia=t.quantity("polar_inertia", "inertia"),
+             name=t.string("name", ""))  # fmt: skip
+    t.finish()
+    return d
+
+
+def _bearing(t: _Table) -> Bearing:
+    b = Bearing(
+        node=t.integer("node"),
+        kx=t.quantity("kx", "stiffness"),
+        ky=t.quantity("ky", "stiffness"),
+        cx=t.quantity("cx", "damping", 0.0),
+        cy=t.quantity("cy", "damping", 0.0),
+        name=t.string("name", ""),
+    )
+    t.finish()
+    return b
+
+
+def _mesh(t: _Table, k: int) -> Mesh:
+    eps = t.raw("contact_ratio", "auto")
+    if eps == "auto":
+        eps_v = None
+    else:
+        eps_v = to_si(eps, "dimensionless", t.field("contact_ratio"))
+    m = Mesh(
+        gear_a=t.string("gear_a"),
+        gear_b=t.string("gear_b"),
+        k_single=t.quantity("k_single", "stiffness"),
+        k_double=t.quantity("k_double", "stiffness"),
+        damping_ratio=t.quantity("damping_ratio", "dimensionless", 0.07),
+        backlash=t.quantity("backlash", "length"),
+        kinematics=t.string("kinematics", "involute"),
+        contact_ratio=eps_v,
+        gamma0=t.quantity("gamma0", "angle", 0.0),
+        mesh_phase=t.quantity("mesh_phase", "dimensionless", 0.0),
+        name=t.string("name", f"mesh{k + 1}"),
+    )
+    t.finish()
+    return m
+
+
+def _bow(t: _Table) -> Bow:
+    shape = t.string("shape", "single-bend")
+    values = t.raw("values", [])
+    phases = t.raw("phases", [])
+    if not isinstance(values, list) or not isinstance(phases, list):
+        raise ConfigError(t.field("values"), "expected lists of values and phases per node")
+    b = Bow(
+        shaft=t.string("shaft"),
+        magnitude=t.quantity("magnitude", "length", 0.0 if shape == "custom" else _REQUIRED),
+        phase=t.quantity("phase", "angle", 0.0),
+        shape=shape,
+        node=t.integer("node", None),
+        values=tuple(to_si(v, "length", f"{t.field('values')}[{i}]") for i, v in enumerate(values)),
+        phases=tuple(to_si(v, "angle", f"{t.field('phases')}[{i}]") for i, v in enumerate(phases)),
+        formulation=t.string("formulation", "balanced"),
+    )
+    t.finish()
+    return b
+
+
+def _eccentricity(t: _Table) -> Eccentricity:
+    e = Eccentricity(node=t.integer("node"), value=t.quantity("value", "length"), phase=t.quantity("phase", "angle", 0.0))
+    t.finish()
+    return e
+
+
+def _drive(t: _Table) -> Drive:
+    out_t = t.raw("output_torque", "auto")
+    d = Drive(
+        law=t.string("law", "torque"),
+        input_node=t.integer("input_node"),
+        input_speed=t.quantity("input_speed", "speed"),
+        input_torque=t.quantity("input_torque", "torque", 0.0),
+        output_node=t.integer("output_node", None),
+        output_torque=None if out_t == "auto" else to_si(out_t, "torque", t.field("output_torque")),
+        motor_slope=t.quantity("motor_slope", "torsional_damping", 0.0),
+    )
+    t.finish()
+    return d
+
+
+def _simulation(t: _Table) -> SimulationOptions:
+    dt = t.raw("dt", "auto")
+    solver = SolverOptions(
+        method=t.string("solver", "rk4"),
+        dt=None if dt == "auto" else to_si(dt, "time", t.field("dt")),
+        rtol=t.quantity("rtol", "dimensionless", 1e-7),
+        atol=t.quantity("atol", "dimensionless", 1e-12),
+    )
+    opt = SimulationOptions(
+        transient=t.quantity("transient", "time", 0.2),
+        duration=t.quantity("duration", "time", 0.36),
+        sample_dt=t.quantity("sample_dt", "time", 5e-6),
+        solver=solver,
+        with_velocity=t.boolean("with_velocity", False),
+    )
+    t.finish()
+    return opt
+
+
+def from_dict(data: dict) -> tuple[System, SimulationOptions]:
+    """Build (system, options) from a parsed TOML document; validate the system."""
+    top = _Table(data, "")
+    name = top.string("name", "")
+    gravity = top.quantity("gravity", "acceleration", 9.81)
+    shafts = tuple(_shaft(_Table(s, f"shaft[{i}]")) for i, s in enumerate(top.array("shaft")))
+    gears = tuple(_gear(_Table(s, f"gear[{i}]")) for i, s in enumerate(top.array("gear")))
+    disks = tuple(_disk(_Table(s, f"disk[{i}]")) for i, s in enumerate(top.array("disk")))
+    bearings = tuple(_bearing(_Table(s, f"bearing[{i}]")) for i, s in enumerate(top.array("bearing")))
+    meshes = tuple(_mesh(_Table(s, f"mesh[{i}]"), i) for i, s in enumerate(top.array("mesh")))
+    bows = tuple(_bow(_Table(s, f"bow[{i}]")) for i, s in enumerate(top.array("bow")))
+    eccs = tuple(_eccentricity(_Table(s, f"eccentricity[{i}]")) for i, s in enumerate(top.array("eccentricity")))
+    drive = _drive(_Table(top.raw("drive"), "drive"))
+    options = _simulation(_Table(top.raw("simulation", {}), "simulation"))
+    top.finish()
+    system = System(shafts, gears, bearings, meshes, drive, disks=disks, bows=bows, eccentricities=eccs,
+                    gravity=gravity, name=name)  # fmt: skip
+    system.validate()
+    return system, options
+
+
+def loads(text: str) -> tuple[System, SimulationOptions]:
+    """Parse TOML text into (system, options)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError("file", f"not valid TOML: {exc}") from None
+    return from_dict(data)
+
+
+def load(path: str | Path) -> tuple[System, SimulationOptions]:
+    """Read a configuration file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(str(path), "no such configuration file")
+    return loads(path.read_text())

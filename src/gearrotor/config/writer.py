@@ -1,0 +1,129 @@
+"""Write a system and its simulation options as a commented TOML file (SI numbers).
+
+The output of :func:`dumps` is accepted unchanged by :func:`gearrotor.config.loads` and gives
+back the same system (numbers are written with ``repr``, so they round-trip exactly).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..model.system import System
+from ..simulation import SimulationOptions
+
+
+def _v(x) -> str:
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if isinstance(x, int):
+        return str(x)
+    if isinstance(x, float):
+        if math.isinf(x) or math.isnan(x):
+            raise ValueError(f"cannot write {x!r} to TOML")
+        return repr(x)
+    if isinstance(x, str):
+        return '"' + x.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(x, (list, tuple)):
+        return "[" + ", ".join(_v(e) for e in x) + "]"
+    raise TypeError(f"cannot write {type(x).__name__} to TOML")
+
+
+def _line(key: str, value, comment: str = "") -> str:
+    s = f"{key} = {_v(value)}"
+    return f"{s:<40} # {comment}" if comment else s
+
+
+def _uniform(values) -> bool:
+    return all(v == values[0] for v in values)
+
+
+def dumps(system: System, options: SimulationOptions | None = None, header: str = "") -> str:
+    """The configuration as commented TOML text."""
+    options = options or SimulationOptions()
+    L: list[str] = []
+    if header:
+        L += [f"# {h}" if h else "#" for h in header.splitlines()]
+    L += [
+        "# gearrotor configuration. Numbers are SI (m, kg, s, N, rad); strings with units are",
+        '# accepted anywhere a quantity is expected, e.g. "0.05 mm", "2000 rpm", "20 deg".',
+        "# Nodes are numbered globally from 1: the first shaft's nodes first, then the next shaft's.",
+        "",
+        _line("name", system.name, "label of the system"),
+        _line("gravity", float(system.gravity), "m/s^2 along -y; 0 switches gravity off"),
+    ]
+    for s in system.shafts:
+        L += ["", "[[shaft]]", _line("name", s.name)]
+        if _uniform(s.segment_lengths):
+            L.append(_line("nodes", s.n_nodes, "number of nodes (equal segments)"))
+            L.append(_line("length", float(sum(s.segment_lengths)) if s.n_nodes > 2 else s.segment_lengths[0],
+                           "m, total length"))  # fmt: skip
+            if s.n_nodes > 2 and sum(s.segment_lengths) / (s.n_nodes - 1) != s.segment_lengths[0]:
+                L[-2:] = [_line("segment_lengths", list(s.segment_lengths), "m, one per segment")]
+        else:
+            L.append(_line("segment_lengths", list(s.segment_lengths), "m, one per segment"))
+        for key, vals, c in (("outer_diameter", s.outer_diameters, "m"), ("inner_diameter", s.inner_diameters, "m, 0 = solid")):
+            L.append(_line(key, vals[0] if _uniform(vals) else list(vals), c + (" (or one per segment)" if _uniform(vals) else "")))
+        L.append(_line("damping_coefficient", s.damping_coefficient, "lambda: c = 2 lambda sqrt(k / (1/m_j + 1/m_k))"))
+        L += ["[shaft.material]",
+              _line("youngs_modulus", s.material.youngs_modulus, "Pa"),
+              _line("shear_modulus", s.material.shear_modulus, "Pa"),
+              _line("density", s.material.density, "kg/m^3")]  # fmt: skip
+    for g in system.gears:
+        L += ["", "[[gear]]", _line("name", g.name), _line("node", g.node, "global node number"),
+              _line("teeth", g.teeth), _line("module", g.module, "m"),
+              _line("pressure_angle", g.pressure_angle, "rad (20 deg)" if abs(g.pressure_angle - math.radians(20)) < 1e-12 else "rad"),
+              _line("face_width", g.face_width, "m"), _line("mass", g.mass, "kg, gear body"),
+              _line("polar_inertia", g.polar_inertia, "kg m^2, gear body")]  # fmt: skip
+    for d in system.disks:
+        L += ["", "[[disk]]", _line("name", d.name), _line("node", d.node), _line("mass", d.mass, "kg"),
+              _line("polar_inertia", d.polar_inertia, "kg m^2")]  # fmt: skip
+    for b in system.bearings:
+        L += ["", "[[bearing]]", _line("node", b.node, "global node number")]
+        if b.name:
+            L.append(_line("name", b.name))
+        L += [_line("kx", b.kx, "N/m"), _line("ky", b.ky, "N/m"), _line("cx", b.cx, "N s/m"), _line("cy", b.cy, "N s/m")]
+    for m in system.meshes:
+        L += ["", "[[mesh]]", _line("name", m.name), _line("gear_a", m.gear_a, "driving gear: its angle indexes the mesh"),
+              _line("gear_b", m.gear_b),
+              _line("kinematics", m.kinematics, "involute (exact, default) | paper (the seed's equations) | linear"),
+              _line("k_single", m.k_single, "N/m, single-pair stiffness (rectangular wave)"),
+              _line("k_double", m.k_double, "N/m, double-pair stiffness"),
+              _line("contact_ratio", "auto" if m.contact_ratio is None else m.contact_ratio, '"auto": from the geometry'),
+              _line("damping_ratio", m.damping_ratio, "xi: c_m = 2 xi sqrt(k_m m_e)"),
+              _line("backlash", m.backlash, "m, nominal half backlash b0"),
+              _line("gamma0", m.gamma0, "rad, direction of the centre line from gear a to gear b"),
+              _line("mesh_phase", m.mesh_phase, "mesh position s0 at zero angle (fraction of a mesh cycle)")]  # fmt: skip
+    for bw in system.bows:
+        L += ["", "[[bow]]", _line("shaft", bw.shaft), _line("shape", bw.shape, "single-bend | double-bend | kink | custom"),
+              _line("formulation", bw.formulation, "balanced (the paper's) | unbalanced (classical bowed rotor)")]  # fmt: skip
+        if bw.shape != "custom":
+            L.append(_line("magnitude", bw.magnitude, "m, largest bow radius along the shaft (half the TIR)"))
+        L.append(_line("phase", bw.phase, "rad, in the shaft-fixed frame"))
+        if bw.node is not None:
+            L.append(_line("node", bw.node, "node of a kink"))
+        if bw.values:
+            L.append(_line("values", list(bw.values), "m, bow radius per node"))
+        if bw.phases:
+            L.append(_line("phases", list(bw.phases), "rad, per node"))
+    for e in system.eccentricities:
+        L += ["", "[[eccentricity]]", _line("node", e.node), _line("value", e.value, "m"), _line("phase", e.phase, "rad")]
+    d = system.drive
+    L += ["", "[drive]",
+          _line("law", d.law, "torque (constant torques) | motor (T_in - slope * speed deviation) | speed (input angle held)"),
+          _line("input_node", d.input_node), _line("input_speed", d.input_speed, "rad/s, nominal, counter-clockwise"),
+          _line("input_torque", d.input_torque, "N m, in the direction of rotation")]  # fmt: skip
+    if d.output_node is not None:
+        L.append(_line("output_node", d.output_node))
+        L.append(_line("output_torque", "auto" if d.output_torque is None else d.output_torque,
+                       'N m, opposing the rotation; "auto" balances the input'))  # fmt: skip
+    L.append(_line("motor_slope", d.motor_slope, "N m s/rad, for law = motor"))
+    so = options.solver
+    L += ["", "[simulation]",
+          _line("transient", options.transient, "s, simulated and discarded first"),
+          _line("duration", options.duration, "s, recorded steady state"),
+          _line("sample_dt", options.sample_dt, "s, output interval"),
+          _line("solver", so.method, "rk4 (fixed step) | dopri5 (adaptive)"),
+          _line("dt", "auto" if so.dt is None else so.dt, 's, rk4 step; "auto" follows from the model'),
+          _line("rtol", so.rtol, "dopri5 relative tolerance"), _line("atol", so.atol, "dopri5 absolute tolerance"),
+          _line("with_velocity", options.with_velocity, "also record the velocities")]  # fmt: skip
+    return "\n".join(L) + "\n"

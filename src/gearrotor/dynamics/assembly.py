@@ -1,0 +1,195 @@
+"""Assembly of a :class:`~gearrotor.model.system.System` into flat arrays for the kernel.
+
+The kernel never sees the model objects: it reads the per-node, per-segment, per-bearing,
+per-mesh and per-load rows packed here. The per-node DOF layout lives only in ``dof`` (node ->
+indices of x, y, theta), so a shaft model with more DOF per node (tilts) changes this module
+and the shaft element, not the mesh, the loads or the solvers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..mesh import kinematics as kin
+from ..model.bow import node_offsets
+from ..model.system import System
+
+# node float columns
+NF_M, NF_J, NF_E, NF_CHI, NF_RHO, NF_PSI, NF_OMEGA = range(7)
+N_NF = 7
+# global float / int parameters
+PF_G = 0
+PI_HELD, PI_STATIC = 0, 1
+
+
+@dataclass(frozen=True)
+class Assembly:
+    """The system as arrays (SI). See the module docstring for the layout.
+
+    Attributes
+    ----------
+    node_f : (n, 7) float array
+        m, J, e, chi, rho, psi, omega of each node.
+    dof : (n, 3) int array
+        Indices of x, y, theta of each node in the DOF vector.
+    seg_f, seg_i : arrays
+        Per segment: lateral and torsional stiffness and damping; end nodes (0-based).
+    brg_f, brg_i : arrays
+        Per bearing: kx, ky, cx, cy; node.
+    mesh_f, mesh_i : arrays
+        Per mesh: the rows of :mod:`gearrotor.mesh.kinematics`.
+    trq_f, trq_i : arrays
+        Per applied torque: signed torque (N m) and motor slope (N m s/rad); node.
+    par_f, par_i : arrays
+        Gravity; held node (-1: none) and static flag.
+    """
+
+    node_f: np.ndarray
+    dof: np.ndarray
+    seg_f: np.ndarray
+    seg_i: np.ndarray
+    brg_f: np.ndarray
+    brg_i: np.ndarray
+    mesh_f: np.ndarray
+    mesh_i: np.ndarray
+    trq_f: np.ndarray
+    trq_i: np.ndarray
+    par_f: np.ndarray
+    par_i: np.ndarray
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes."""
+        return self.node_f.shape[0]
+
+    @property
+    def n_dof(self) -> int:
+        """Number of DOF."""
+        return int(self.dof.max()) + 1
+
+    @property
+    def held_dof(self) -> int:
+        """Index of the DOF held at zero (``speed`` drive law), or -1."""
+        node = int(self.par_i[PI_HELD])
+        return -1 if node < 0 else int(self.dof[node, 2])
+
+    def params(self) -> tuple:
+        """The tuple the compiled kernel takes."""
+        return (
+            self.node_f, self.dof, self.seg_f, self.seg_i, self.brg_f, self.brg_i,
+            self.mesh_f, self.mesh_i, self.trq_f, self.trq_i, self.par_f, self.par_i,
+        )  # fmt: skip
+
+    def healthy(self) -> "Assembly":
+        """A copy without bow and eccentricity (MODEL.md section 8)."""
+        nf = self.node_f.copy()
+        nf[:, NF_E] = 0.0
+        nf[:, NF_RHO] = 0.0
+        return replace(self, node_f=nf)
+
+    def static(self, flag: bool = True) -> "Assembly":
+        """A copy with the static flag set: mean mesh stiffness and drive contact imposed."""
+        pi = self.par_i.copy()
+        pi[PI_STATIC] = 1 if flag else 0
+        return replace(self, par_i=pi)
+
+
+def assemble(system: System) -> Assembly:
+    """Pack ``system`` into an :class:`Assembly` (validates it first)."""
+    system.validate()
+    n = system.n_nodes
+    node_f = np.zeros((n, N_NF))
+    dof = np.arange(3 * n, dtype=np.int64).reshape(n, 3)
+
+    seg_rows, seg_nodes = [], []
+    for si, shaft in enumerate(system.shafts):
+        first = system.shaft_first_node[si] - 1
+        node_f[first : first + shaft.n_nodes, NF_OMEGA] = system.shaft_speeds[si]
+        mat = shaft.material
+        for j, (l, d, di) in enumerate(zip(shaft.segment_lengths, shaft.outer_diameters, shaft.inner_diameters)):
+            area = math.pi * (d * d - di * di) / 4.0
+            inertia = math.pi * (d**4 - di**4) / 64.0
+            mass = mat.density * area * l
+            jp = mass * (d * d + di * di) / 8.0
+            a, b = first + j, first + j + 1
+            node_f[a, NF_M] += mass / 2
+            node_f[b, NF_M] += mass / 2
+            node_f[a, NF_J] += jp / 2
+            node_f[b, NF_J] += jp / 2
+            k_lat = 12.0 * mat.youngs_modulus * inertia / l**3
+            k_tor = mat.shear_modulus * 2.0 * inertia / l
+            seg_rows.append([k_lat, k_tor, 0.0, 0.0, shaft.damping_coefficient])
+            seg_nodes.append([a, b])
+    for g in system.gears:
+        node_f[g.node - 1, NF_M] += g.mass
+        node_f[g.node - 1, NF_J] += g.polar_inertia
+    for dk in system.disks:
+        node_f[dk.node - 1, NF_M] += dk.mass
+        node_f[dk.node - 1, NF_J] += dk.polar_inertia
+    for i in range(n):
+        if node_f[i, NF_M] <= 0 or node_f[i, NF_J] <= 0:
+            raise ConfigError(f"node {i + 1}", "has no mass or no polar inertia: give the shaft a density or add a disk")
+
+    seg_f = np.zeros((len(seg_rows), 4))
+    seg_i = np.array(seg_nodes, dtype=np.int64).reshape(-1, 2)
+    for s, (k_lat, k_tor, _, _, lam) in enumerate(seg_rows):
+        a, b = seg_i[s]
+        m_red = 1.0 / (1.0 / node_f[a, NF_M] + 1.0 / node_f[b, NF_M])
+        j_red = 1.0 / (1.0 / node_f[a, NF_J] + 1.0 / node_f[b, NF_J])
+        seg_f[s] = [k_lat, k_tor, 2 * lam * math.sqrt(k_lat * m_red), 2 * lam * math.sqrt(k_tor * j_red)]
+
+    brg_f = np.array([[b.kx, b.ky, b.cx, b.cy] for b in system.bearings], dtype=float).reshape(-1, 4)
+    brg_i = np.array([b.node - 1 for b in system.bearings], dtype=np.int64)
+
+    rho, psi, e, chi = node_offsets(system)
+    node_f[:, NF_RHO] = rho
+    node_f[:, NF_PSI] = psi
+    node_f[:, NF_E] = e
+    node_f[:, NF_CHI] = chi
+
+    mesh_f = np.zeros((len(system.meshes), kin.N_MF))
+    mesh_i = np.zeros((len(system.meshes), kin.N_MI), dtype=np.int64)
+    for k, m in enumerate(system.meshes):
+        geo = system.mesh_geometry(m)
+        ga, gb = system.gear(m.gear_a), system.gear(m.gear_b)
+        m_e = ga.polar_inertia * gb.polar_inertia / (ga.polar_inertia * geo.r_bb**2 + gb.polar_inertia * geo.r_ba**2)
+        k_mean = m.mean_stiffness(geo.contact_ratio)
+        row = mesh_f[k]
+        row[kin.MF_RBA] = geo.r_ba
+        row[kin.MF_RBB] = geo.r_bb
+        row[kin.MF_L0] = geo.center_distance
+        row[kin.MF_GAMMA0] = m.gamma0
+        row[kin.MF_ALPHA0] = geo.pressure_angle
+        row[kin.MF_B0] = m.backlash
+        row[kin.MF_ZA] = ga.teeth
+        row[kin.MF_EPS] = geo.contact_ratio
+        row[kin.MF_KS] = m.k_single
+        row[kin.MF_KD] = m.k_double
+        row[kin.MF_CS] = 2 * m.damping_ratio * math.sqrt(m.k_single * m_e)
+        row[kin.MF_CD] = 2 * m.damping_ratio * math.sqrt(m.k_double * m_e)
+        row[kin.MF_S0] = m.mesh_phase
+        row[kin.MF_SIGMA] = geo.sigma
+        row[kin.MF_R] = geo.r_ba + geo.r_bb
+        row[kin.MF_INV0] = math.tan(geo.pressure_angle) - geo.pressure_angle
+        row[kin.MF_KMEAN] = k_mean
+        row[kin.MF_CMEAN] = 2 * m.damping_ratio * math.sqrt(k_mean * m_e)
+        mesh_i[k] = [ga.node - 1, gb.node - 1, kin.KINEMATICS_CODE[m.kinematics]]
+
+    d = system.drive
+    trq = []
+    w_in = system.shaft_speeds[system.shaft_of_node(d.input_node)]
+    slope = d.motor_slope if d.law == "motor" else 0.0
+    trq.append((d.input_node - 1, math.copysign(d.input_torque, w_in), slope))
+    if d.output_node is not None:
+        w_out = system.shaft_speeds[system.shaft_of_node(d.output_node)]
+        trq.append((d.output_node - 1, -math.copysign(system.output_torque, w_out), 0.0))
+    trq_i = np.array([t[0] for t in trq], dtype=np.int64)
+    trq_f = np.array([[t[1], t[2]] for t in trq], dtype=float).reshape(-1, 2)
+
+    par_f = np.array([system.gravity])
+    par_i = np.array([d.input_node - 1 if d.law == "speed" else -1, 0], dtype=np.int64)
+    return Assembly(node_f, dof, seg_f, seg_i, brg_f, brg_i, mesh_f, mesh_i, trq_f, trq_i, par_f, par_i)

@@ -1,0 +1,124 @@
+"""Generalized forces from Python, static equilibrium and the linearised system (M, C, K).
+
+MODEL.md section 8: the static equilibrium of the healthy system (no bow, no eccentricity)
+with the mean mesh stiffness and drive-flank contact imposed, under gravity and the torques,
+the input node's angle held at 0. It is found by Newton's method on the full nonlinear static
+equations, with the Jacobian by central differences of the compiled force function.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import SimulationError
+from .assembly import NF_J, NF_M, Assembly
+from .kernel import forces, work_arrays
+
+
+def generalized_forces(asm: Assembly, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """Generalized forces (N, N m) on every DOF at time ``t`` (s) and state (q, qd)."""
+    W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
+    forces(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
+    return f
+
+
+def mesh_outputs(asm: Assembly, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """Mesh quantities (rows of :mod:`gearrotor.mesh.kinematics` ``MO_*``) at a state."""
+    W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
+    forces(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
+    return mo[: asm.mesh_i.shape[0]].copy()
+
+
+def _steps(asm: Assembly) -> np.ndarray:
+    h = np.full(asm.n_dof, 1e-9)
+    h[asm.dof[:, 2]] = 1e-8
+    return h
+
+
+def jacobian(asm: Assembly, q: np.ndarray, qd: np.ndarray, wrt: str = "q", t: float = 0.0) -> np.ndarray:
+    """d f / d q (``wrt="q"``) or d f / d qd (``"qd"``) by central differences."""
+    n = asm.n_dof
+    h = _steps(asm) if wrt == "q" else np.full(n, 1e-6)
+    J = np.empty((n, n))
+    for j in range(n):
+        qp, qm = q.copy(), q.copy()
+        vp, vm = qd.copy(), qd.copy()
+        if wrt == "q":
+            qp[j] += h[j]
+            qm[j] -= h[j]
+        else:
+            vp[j] += h[j]
+            vm[j] -= h[j]
+        J[:, j] = (generalized_forces(asm, t, qp, vp) - generalized_forces(asm, t, qm, vm)) / (2 * h[j])
+    return J
+
+
+def static_equilibrium(asm: Assembly, tol: float = 1e-11, max_iter: int = 30) -> np.ndarray:
+    """Displacements q (m, rad) of the static equilibrium of MODEL.md section 8.
+
+    The input node's theta is held at 0 (it fixes the free rigid-body rotation); the other DOF
+    satisfy f(q) = 0 for the healthy system with the mean mesh stiffness in drive contact.
+    """
+    a = asm.healthy().static()
+    n = a.n_dof
+    fixed = int(a.dof[int(_input_node(asm)), 2])
+    free = np.array([i for i in range(n) if i != fixed])
+    q = np.zeros(n)
+    qd = np.zeros(n)
+    for _ in range(max_iter):
+        f = generalized_forces(a, 0.0, q, qd)
+        K = jacobian(a, q, qd)
+        dq = np.linalg.solve(K[np.ix_(free, free)], -f[free])
+        q[free] += dq
+        if np.max(np.abs(dq)) <= tol * max(np.max(np.abs(q)), 1e-12):
+            break
+    else:
+        raise SimulationError("static equilibrium did not converge (is every shaft supported and the load balanced?)")
+    return q
+
+
+def _input_node(asm: Assembly) -> int:
+    """Node of the input torque (the first torque row)."""
+    return int(asm.trq_i[0])
+
+
+def mass_matrix(asm: Assembly) -> np.ndarray:
+    """Mass matrix of the healthy system (diag m, m, J per node) (kg, kg m^2)."""
+    n = asm.n_dof
+    M = np.zeros((n, n))
+    for i in range(asm.n_nodes):
+        for c, col in ((0, NF_M), (1, NF_M), (2, NF_J)):
+            d = asm.dof[i, c]
+            M[d, d] = asm.node_f[i, col]
+    return M
+
+
+def linearise(asm: Assembly, q0: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mass, damping and stiffness matrices of the healthy system at its static equilibrium.
+
+    Mean mesh stiffness and drive contact, nominal speed. Returns (M, C, K) with
+    M q'' + C q' + K q = 0 for small vibrations about the equilibrium.
+    """
+    a = asm.healthy().static()
+    q0 = static_equilibrium(asm) if q0 is None else q0
+    qd0 = np.zeros(a.n_dof)
+    K = -jacobian(a, q0, qd0, "q")
+    C = -jacobian(a, q0, qd0, "qd")
+    return mass_matrix(a), C, K
+
+
+def natural_frequencies(asm: Assembly, q0: np.ndarray | None = None) -> np.ndarray:
+    """Undamped natural frequencies (Hz) of the linearised healthy system, ascending.
+
+    Under the ``speed`` drive law the held input angle is removed; otherwise the free
+    rigid-body rotation gives a mode at (numerically) 0 Hz.
+    """
+    import scipy.linalg
+
+    M, _, K = linearise(asm, q0)
+    keep = np.arange(asm.n_dof)
+    if asm.held_dof >= 0:
+        keep = keep[keep != asm.held_dof]
+    lam = scipy.linalg.eigvals(K[np.ix_(keep, keep)], M[np.ix_(keep, keep)])
+    lam = np.sort(np.real(lam))
+    return np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi)

@@ -1,0 +1,312 @@
+"""The parts of a geared rotor system as plain, validated data (SI units).
+
+Nodes are numbered globally from 1: the nodes of the first shaft first, then those of the
+second shaft, and so on (the paper's numbering: 1-10 pinion shaft, 11-20 gear shaft).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..mesh import geometry
+
+
+@dataclass(frozen=True)
+class Material:
+    """An isotropic shaft material.
+
+    Parameters
+    ----------
+    youngs_modulus : float
+        E (Pa).
+    shear_modulus : float
+        G (Pa).
+    density : float
+        Mass density (kg/m^3).
+    """
+
+    youngs_modulus: float = 2.06e11
+    shear_modulus: float = 7.92e10
+    density: float = 7850.0
+
+
+@dataclass(frozen=True)
+class Shaft:
+    """A shaft: a chain of nodes joined by segments (MODEL.md section 4).
+
+    Parameters
+    ----------
+    name : str
+        Unique name.
+    segment_lengths : tuple of float
+        Length of each segment (m); the shaft has ``len(segment_lengths) + 1`` nodes.
+    outer_diameters : tuple of float
+        Outer diameter of each segment (m).
+    inner_diameters : tuple of float
+        Inner (bore) diameter of each segment (m); 0 for a solid shaft.
+    material : Material
+        Shaft material.
+    damping_coefficient : float
+        The paper's lambda': segment damping c = 2 lambda sqrt(k / (1/m_j + 1/m_k)) (-).
+    """
+
+    name: str
+    segment_lengths: tuple[float, ...]
+    outer_diameters: tuple[float, ...]
+    inner_diameters: tuple[float, ...]
+    material: Material = field(default_factory=Material)
+    damping_coefficient: float = 0.025
+
+    @classmethod
+    def uniform(
+        cls,
+        name: str,
+        n_nodes: int,
+        length: float,
+        diameter: float,
+        inner_diameter: float = 0.0,
+        material: Material | None = None,
+        damping_coefficient: float = 0.025,
+    ) -> "Shaft":
+        """A shaft of ``n_nodes`` nodes and equal segments over ``length`` (m)."""
+        n_seg = n_nodes - 1
+        return cls(
+            name=name,
+            segment_lengths=(length / n_seg,) * n_seg,
+            outer_diameters=(diameter,) * n_seg,
+            inner_diameters=(inner_diameter,) * n_seg,
+            material=material or Material(),
+            damping_coefficient=damping_coefficient,
+        )
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes."""
+        return len(self.segment_lengths) + 1
+
+    @property
+    def node_positions(self) -> tuple[float, ...]:
+        """Axial position of each node from the first (m)."""
+        z = [0.0]
+        for length in self.segment_lengths:
+            z.append(z[-1] + length)
+        return tuple(z)
+
+
+@dataclass(frozen=True)
+class Gear:
+    """A spur gear attached to a node.
+
+    Parameters
+    ----------
+    name : str
+        Unique name.
+    node : int
+        Global node number (1-based).
+    teeth : int
+        Number of teeth z.
+    module : float
+        Module m (m).
+    pressure_angle : float
+        Standard pressure angle alpha0 (rad).
+    face_width : float
+        Face width B (m).
+    mass : float
+        Mass of the gear body m' (kg).
+    polar_inertia : float
+        Polar moment of inertia of the gear body J' (kg m^2).
+    """
+
+    name: str
+    node: int
+    teeth: int
+    module: float
+    pressure_angle: float
+    face_width: float
+    mass: float
+    polar_inertia: float
+
+    @property
+    def pitch_radius(self) -> float:
+        """Pitch radius (m)."""
+        return geometry.pitch_radius(self.module, self.teeth)
+
+    @property
+    def base_radius(self) -> float:
+        """Base radius (m)."""
+        return geometry.base_radius(self.module, self.teeth, self.pressure_angle)
+
+
+@dataclass(frozen=True)
+class Disk:
+    """A rigid disk (coupling, rotor, pulley) attached to a node: mass (kg), polar inertia (kg m^2)."""
+
+    node: int
+    mass: float
+    polar_inertia: float
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class Bearing:
+    """A linear bearing to ground at a node: stiffness (N/m) and damping (N s/m) in x and y.
+
+    A stiffness of 0 makes a pure damper to ground.
+    """
+
+    node: int
+    kx: float
+    ky: float
+    cx: float = 0.0
+    cy: float = 0.0
+    name: str = ""
+
+
+#: The mesh kinematics of MODEL.md section 5.
+KINEMATICS = ("involute", "paper", "linear")
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """A spur-gear mesh between gear ``gear_a`` and gear ``gear_b`` (on another shaft).
+
+    Parameters
+    ----------
+    gear_a, gear_b : str
+        Names of the two gears; ``gear_a`` is the driving member whose angle indexes the mesh.
+    k_single, k_double : float
+        Rectangular mesh stiffness in single- and double-pair contact (N/m).
+    damping_ratio : float
+        Mesh damping ratio xi (-).
+    backlash : float
+        Nominal half backlash b0 (m).
+    kinematics : str
+        ``"involute"`` (default, exact), ``"paper"`` (the seed's equations) or ``"linear"``.
+    contact_ratio : float or None
+        Contact ratio; ``None`` computes it from the geometry.
+    gamma0 : float
+        Angle of the line from gear a's centre to gear b's centre (rad).
+    mesh_phase : float
+        Mesh position s0 at zero gear angle (fraction of a mesh cycle, -).
+    name : str
+        Unique name.
+    """
+
+    gear_a: str
+    gear_b: str
+    k_single: float
+    k_double: float
+    damping_ratio: float = 0.07
+    backlash: float = 40e-6
+    kinematics: str = "involute"
+    contact_ratio: float | None = None
+    gamma0: float = 0.0
+    mesh_phase: float = 0.0
+    name: str = ""
+
+    def mean_stiffness(self, contact_ratio: float) -> float:
+        """Mean rectangular stiffness (eps-1) k_double + (2-eps) k_single (N/m)."""
+        return (contact_ratio - 1.0) * self.k_double + (2.0 - contact_ratio) * self.k_single
+
+
+#: Bow shapes of MODEL.md section 3.
+BOW_SHAPES = ("single-bend", "double-bend", "kink", "custom")
+#: Bow formulations of MODEL.md section 3.
+BOW_FORMULATIONS = ("balanced", "unbalanced")
+
+
+@dataclass(frozen=True)
+class Bow:
+    """A manufactured bow of one shaft, rotating with it.
+
+    Parameters
+    ----------
+    shaft : str
+        Name of the bent shaft.
+    magnitude : float
+        Largest bow radius |rho_i| along the shaft (m), half the total indicator reading.
+    phase : float
+        Angular position psi of the bow in the shaft-fixed frame (rad).
+    shape : str
+        ``"single-bend"`` (half sine between the bearings), ``"double-bend"`` (full sine),
+        ``"kink"`` (one node) or ``"custom"``.
+    node : int or None
+        Global node of a ``"kink"``.
+    values : tuple of float
+        For ``"custom"``: the bow radius at each node of the shaft (m).
+    phases : tuple of float
+        For ``"custom"``: the phase at each node (rad); empty means ``phase`` everywhere.
+    formulation : str
+        ``"balanced"`` (the paper's: the mass centre stays on the bearing axis, e = rho,
+        chi = psi + pi) or ``"unbalanced"`` (the classical bowed rotor: the mass follows the bow).
+    """
+
+    shaft: str
+    magnitude: float
+    phase: float = 0.0
+    shape: str = "single-bend"
+    node: int | None = None
+    values: tuple[float, ...] = ()
+    phases: tuple[float, ...] = ()
+    formulation: str = "balanced"
+
+
+@dataclass(frozen=True)
+class Eccentricity:
+    """A mass eccentricity (unbalance or gear mounting eccentricity) at a node.
+
+    Parameters
+    ----------
+    node : int
+        Global node number.
+    value : float
+        Offset e of the mass centre from the geometric centre (m).
+    phase : float
+        Angular position chi in the shaft-fixed frame (rad).
+    """
+
+    node: int
+    value: float
+    phase: float = 0.0
+
+
+#: Drive laws of MODEL.md section 6.
+DRIVE_LAWS = ("torque", "motor", "speed")
+
+
+@dataclass(frozen=True)
+class Drive:
+    """Input and load torques and the drive law (MODEL.md section 6).
+
+    Parameters
+    ----------
+    input_node : int
+        Global node carrying the input torque.
+    input_speed : float
+        Nominal speed of the input shaft (rad/s, > 0: counter-clockwise).
+    input_torque : float
+        Input torque T_in (N m), in the input shaft's direction of rotation.
+    output_node : int
+        Global node carrying the load torque.
+    output_torque : float or None
+        Load torque opposing the output shaft's rotation (N m); ``None`` balances the input
+        through the gear ratios.
+    law : str
+        ``"torque"``, ``"motor"`` or ``"speed"``.
+    motor_slope : float
+        For ``"motor"``: c_d in T = T_in - c_d * (speed deviation) (N m s/rad).
+    """
+
+    input_node: int
+    input_speed: float
+    input_torque: float = 0.0
+    output_node: int | None = None
+    output_torque: float | None = None
+    law: str = "torque"
+    motor_slope: float = 0.0
+
+
+def rpm(value: float) -> float:
+    """Convert rev/min to rad/s."""
+    return value * 2.0 * math.pi / 60.0

@@ -1,0 +1,349 @@
+"""The system description: shafts, gears, disks, bearings, meshes, bows, drive.
+
+:class:`System` is pure data plus the derived quantities that follow from it (node numbering,
+nominal shaft speeds, mesh geometry). :meth:`System.validate` checks it and raises
+:class:`~gearrotor.errors.ConfigError` naming the first wrong field; it runs before any
+simulation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from functools import cached_property
+
+from ..errors import ConfigError
+from ..mesh import geometry
+from .elements import (
+    BOW_FORMULATIONS,
+    BOW_SHAPES,
+    DRIVE_LAWS,
+    KINEMATICS,
+    Bearing,
+    Bow,
+    Disk,
+    Drive,
+    Eccentricity,
+    Gear,
+    Mesh,
+    Shaft,
+)
+
+
+@dataclass(frozen=True)
+class MeshGeometry:
+    """Nominal geometry of one mesh (SI), derived from its two gears."""
+
+    r_a: float
+    r_b: float
+    r_ba: float
+    r_bb: float
+    center_distance: float
+    pressure_angle: float
+    contact_ratio: float
+    base_pitch: float
+    sigma: int
+    mesh_frequency: float
+
+
+@dataclass(frozen=True)
+class System:
+    """A geared rotor-bearing system (MODEL.md section 1).
+
+    Parameters
+    ----------
+    shafts : tuple of Shaft
+        The shafts; global node numbers follow their order.
+    gears, disks, bearings, meshes, bows, eccentricities : tuples
+        The attached parts.
+    drive : Drive
+        Torques, input speed and drive law.
+    gravity : float
+        Gravitational acceleration along -y (m/s^2); 0 switches gravity off.
+    name : str
+        A label for the system.
+    """
+
+    shafts: tuple[Shaft, ...]
+    gears: tuple[Gear, ...]
+    bearings: tuple[Bearing, ...]
+    meshes: tuple[Mesh, ...]
+    drive: Drive
+    disks: tuple[Disk, ...] = ()
+    bows: tuple[Bow, ...] = ()
+    eccentricities: tuple[Eccentricity, ...] = ()
+    gravity: float = 9.81
+    name: str = ""
+
+    # ------------------------------------------------------------------ numbering
+    @cached_property
+    def n_nodes(self) -> int:
+        """Total number of nodes."""
+        return sum(s.n_nodes for s in self.shafts)
+
+    @cached_property
+    def shaft_first_node(self) -> tuple[int, ...]:
+        """Global number of the first node of each shaft."""
+        first, out = 1, []
+        for s in self.shafts:
+            out.append(first)
+            first += s.n_nodes
+        return tuple(out)
+
+    def shaft_of_node(self, node: int) -> int:
+        """Index of the shaft that holds global node ``node``."""
+        for i, (s, first) in enumerate(zip(self.shafts, self.shaft_first_node)):
+            if first <= node < first + s.n_nodes:
+                return i
+        raise ConfigError("node", f"node {node} is out of range 1..{self.n_nodes}")
+
+    def shaft_index(self, name: str) -> int:
+        """Index of the shaft named ``name``."""
+        for i, s in enumerate(self.shafts):
+            if s.name == name:
+                return i
+        raise ConfigError("shaft", f"no shaft named {name!r} (shafts: {[s.name for s in self.shafts]})")
+
+    def gear(self, name: str) -> Gear:
+        """The gear named ``name``."""
+        for g in self.gears:
+            if g.name == name:
+                return g
+        raise ConfigError("gear", f"no gear named {name!r} (gears: {[g.name for g in self.gears]})")
+
+    # ------------------------------------------------------------------ derived
+    @cached_property
+    def shaft_speeds(self) -> tuple[float, ...]:
+        """Signed nominal speed of each shaft (rad/s, CCW > 0), from the input and the ratios."""
+        speeds: list[float | None] = [None] * len(self.shafts)
+        speeds[self.shaft_of_node(self.drive.input_node)] = self.drive.input_speed
+        changed = True
+        while changed:
+            changed = False
+            for m in self.meshes:
+                ga, gb = self.gear(m.gear_a), self.gear(m.gear_b)
+                sa, sb = self.shaft_of_node(ga.node), self.shaft_of_node(gb.node)
+                if speeds[sa] is not None and speeds[sb] is None:
+                    speeds[sb] = -speeds[sa] * ga.teeth / gb.teeth
+                    changed = True
+                elif speeds[sb] is not None and speeds[sa] is None:
+                    speeds[sa] = -speeds[sb] * gb.teeth / ga.teeth
+                    changed = True
+        for i, w in enumerate(speeds):
+            if w is None:
+                raise ConfigError(
+                    f"shaft[{i}]", f"shaft {self.shafts[i].name!r} is not connected to the input shaft by meshes"
+                )
+        return tuple(float(w) for w in speeds)  # type: ignore[arg-type]
+
+    def mesh_geometry(self, mesh: Mesh) -> MeshGeometry:
+        """Nominal geometry of ``mesh``."""
+        ga, gb = self.gear(mesh.gear_a), self.gear(mesh.gear_b)
+        alpha0 = ga.pressure_angle
+        L0 = ga.pitch_radius + gb.pitch_radius
+        eps = mesh.contact_ratio
+        if eps is None:
+            eps = geometry.contact_ratio(ga.module, ga.teeth, gb.teeth, alpha0)
+        wa = self.shaft_speeds[self.shaft_of_node(ga.node)]
+        return MeshGeometry(
+            r_a=ga.pitch_radius,
+            r_b=gb.pitch_radius,
+            r_ba=ga.base_radius,
+            r_bb=gb.base_radius,
+            center_distance=L0,
+            pressure_angle=alpha0,
+            contact_ratio=float(eps),
+            base_pitch=geometry.base_pitch(ga.module, alpha0),
+            sigma=1 if wa >= 0 else -1,
+            mesh_frequency=ga.teeth * abs(wa) / (2 * math.pi),
+        )
+
+    @cached_property
+    def output_torque(self) -> float:
+        """Load torque magnitude at the output node (N m)."""
+        d = self.drive
+        if d.output_node is None:
+            return 0.0
+        if d.output_torque is not None:
+            return d.output_torque
+        w_in = self.shaft_speeds[self.shaft_of_node(d.input_node)]
+        w_out = self.shaft_speeds[self.shaft_of_node(d.output_node)]
+        return d.input_torque * abs(w_in / w_out)
+
+    def with_bows(self, *bows: Bow) -> "System":
+        """A copy of this system with ``bows`` in place of its bows."""
+        return replace(self, bows=tuple(bows))
+
+    # ------------------------------------------------------------------ validation
+    def validate(self) -> "System":
+        """Check the system; raise :class:`ConfigError` naming the first wrong field.
+
+        Returns the system itself, so that ``System(...).validate()`` chains.
+        """
+        _validate(self)
+        return self
+
+
+def _positive(value: float, field_: str, what: str = "a positive number", allow_zero: bool = False) -> None:
+    if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+        raise ConfigError(field_, f"must be {what}, got {value!r}")
+
+
+def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads best
+    if not sys.shafts:
+        raise ConfigError("shaft", "at least one shaft is required")
+    names = [s.name for s in sys.shafts]
+    if len(set(names)) != len(names):
+        raise ConfigError("shaft", f"shaft names must be unique, got {names}")
+    for i, s in enumerate(sys.shafts):
+        p = f"shaft[{i}]"
+        if s.n_nodes < 2:
+            raise ConfigError(f"{p}.segment_lengths", "a shaft needs at least one segment (two nodes)")
+        n = len(s.segment_lengths)
+        if len(s.outer_diameters) != n or len(s.inner_diameters) != n:
+            raise ConfigError(f"{p}.outer_diameter", f"one diameter per segment ({n}) is expected")
+        for j, (l, d, di) in enumerate(zip(s.segment_lengths, s.outer_diameters, s.inner_diameters)):
+            _positive(l, f"{p}.length", "a positive length in m")
+            _positive(d, f"{p}.outer_diameter", "a positive diameter in m")
+            _positive(di, f"{p}.inner_diameter", "a diameter >= 0 in m", allow_zero=True)
+            if di >= d:
+                raise ConfigError(f"{p}.inner_diameter", f"segment {j + 1}: must be smaller than the outer diameter {d}")
+        mat = s.material
+        _positive(mat.youngs_modulus, f"{p}.material.youngs_modulus", "a positive modulus in Pa")
+        _positive(mat.shear_modulus, f"{p}.material.shear_modulus", "a positive modulus in Pa")
+        _positive(mat.density, f"{p}.material.density", "a density >= 0 in kg/m^3", allow_zero=True)
+        _positive(s.damping_coefficient, f"{p}.damping_coefficient", "a number >= 0", allow_zero=True)
+
+    def check_node(node, field_):
+        if not isinstance(node, int) or isinstance(node, bool) or not 1 <= node <= sys.n_nodes:
+            raise ConfigError(field_, f"node {node!r} is out of range: expected an integer in 1..{sys.n_nodes}")
+
+    gnames = [g.name for g in sys.gears]
+    if len(set(gnames)) != len(gnames):
+        raise ConfigError("gear", f"gear names must be unique, got {gnames}")
+    for i, g in enumerate(sys.gears):
+        p = f"gear[{i}]"
+        check_node(g.node, f"{p}.node")
+        if not isinstance(g.teeth, int) or g.teeth < 5:
+            raise ConfigError(f"{p}.teeth", f"must be an integer >= 5, got {g.teeth!r}")
+        _positive(g.module, f"{p}.module", "a positive module in m")
+        _positive(g.face_width, f"{p}.face_width", "a positive width in m")
+        _positive(g.mass, f"{p}.mass", "a mass >= 0 in kg", allow_zero=True)
+        _positive(g.polar_inertia, f"{p}.polar_inertia", "a positive inertia in kg m^2")
+        if not 0 < g.pressure_angle < math.radians(45):
+            raise ConfigError(f"{p}.pressure_angle", f"must lie in (0, 45) deg, got {math.degrees(g.pressure_angle):.4g} deg")
+    for i, d in enumerate(sys.disks):
+        check_node(d.node, f"disk[{i}].node")
+        _positive(d.mass, f"disk[{i}].mass", "a mass >= 0 in kg", allow_zero=True)
+        _positive(d.polar_inertia, f"disk[{i}].polar_inertia", "an inertia >= 0 in kg m^2", allow_zero=True)
+    for i, b in enumerate(sys.bearings):
+        check_node(b.node, f"bearing[{i}].node")
+        for key in ("kx", "ky", "cx", "cy"):
+            _positive(getattr(b, key), f"bearing[{i}].{key}", "a number >= 0", allow_zero=True)
+    for i, s in enumerate(sys.shafts):
+        first = sys.shaft_first_node[i]
+        if not any(first <= b.node < first + s.n_nodes for b in sys.bearings):
+            raise ConfigError(f"shaft[{i}]", f"shaft {s.name!r} (nodes {first}..{first + s.n_nodes - 1}) has no bearing")
+
+    d = sys.drive
+    check_node(d.input_node, "drive.input_node")
+    if d.output_node is not None:
+        check_node(d.output_node, "drive.output_node")
+    if d.law not in DRIVE_LAWS:
+        raise ConfigError("drive.law", f"unknown drive law {d.law!r}; expected one of {DRIVE_LAWS}")
+    if not math.isfinite(d.input_speed) or d.input_speed <= 0:
+        raise ConfigError("drive.input_speed", f"must be a positive speed (rad/s, counter-clockwise), got {d.input_speed!r}")
+    _positive(d.input_torque, "drive.input_torque", "a torque >= 0 in N m", allow_zero=True)
+    if d.output_torque is not None:
+        _positive(d.output_torque, "drive.output_torque", "a torque >= 0 in N m", allow_zero=True)
+    _positive(d.motor_slope, "drive.motor_slope", "a number >= 0 in N m s/rad", allow_zero=True)
+    _positive(sys.gravity, "gravity", "an acceleration >= 0 in m/s^2", allow_zero=True)
+
+    mnames = [m.name for m in sys.meshes if m.name]
+    if len(set(mnames)) != len(mnames):
+        raise ConfigError("mesh", f"mesh names must be unique, got {mnames}")
+    for i, m in enumerate(sys.meshes):
+        p = f"mesh[{i}]"
+        for key in ("gear_a", "gear_b"):
+            if getattr(m, key) not in gnames:
+                raise ConfigError(f"{p}.{key}", f"no gear named {getattr(m, key)!r}; gears: {gnames}")
+        ga, gb = sys.gear(m.gear_a), sys.gear(m.gear_b)
+        if sys.shaft_of_node(ga.node) == sys.shaft_of_node(gb.node):
+            raise ConfigError(
+                p, f"gears {ga.name!r} (node {ga.node}) and {gb.name!r} (node {gb.node}) are on the same shaft; "
+                "a mesh must join gears on different shafts"
+            )
+        if not math.isclose(ga.module, gb.module, rel_tol=1e-9):
+            raise ConfigError(p, f"gears {ga.name!r} and {gb.name!r} have different modules")
+        if not math.isclose(ga.pressure_angle, gb.pressure_angle, rel_tol=1e-9):
+            raise ConfigError(p, f"gears {ga.name!r} and {gb.name!r} have different pressure angles")
+        _positive(m.k_single, f"{p}.stiffness.single", "a positive stiffness in N/m")
+        _positive(m.k_double, f"{p}.stiffness.double", "a positive stiffness in N/m")
+        _positive(m.damping_ratio, f"{p}.damping_ratio", "a number >= 0", allow_zero=True)
+        _positive(m.backlash, f"{p}.backlash", "a half backlash >= 0 in m", allow_zero=True)
+        if m.kinematics not in KINEMATICS:
+            raise ConfigError(f"{p}.kinematics", f"unknown kinematics {m.kinematics!r}; expected one of {KINEMATICS}")
+    seen_shafts = set()
+    for i, m in enumerate(sys.meshes):
+        pair = frozenset((sys.shaft_of_node(sys.gear(m.gear_a).node), sys.shaft_of_node(sys.gear(m.gear_b).node)))
+        if pair in seen_shafts:
+            raise ConfigError(f"mesh[{i}]", "two meshes join the same pair of shafts")
+        seen_shafts.add(pair)
+    if len(sys.meshes) > len(sys.shafts) - 1:
+        raise ConfigError("mesh", "the meshes must form a tree over the shafts (closed gear loops are not supported)")
+    _ = sys.shaft_speeds  # every shaft reachable from the input shaft
+    for i, m in enumerate(sys.meshes):
+        eps = sys.mesh_geometry(m).contact_ratio
+        if not 1.0 < eps < 2.0:
+            raise ConfigError(
+                f"mesh[{i}].contact_ratio",
+                f"contact ratio {eps:.4f} is outside (1, 2): the rectangular stiffness model needs one or two pairs",
+            )
+
+    for i, bw in enumerate(sys.bows):
+        p = f"bow[{i}]"
+        if bw.shaft not in names:
+            raise ConfigError(f"{p}.shaft", f"no shaft named {bw.shaft!r}; shafts: {names}")
+        if bw.shape not in BOW_SHAPES:
+            raise ConfigError(f"{p}.shape", f"unknown shape {bw.shape!r}; expected one of {BOW_SHAPES}")
+        if bw.formulation not in BOW_FORMULATIONS:
+            raise ConfigError(f"{p}.formulation", f"unknown formulation {bw.formulation!r}; expected one of {BOW_FORMULATIONS}")
+        _positive(bw.magnitude, f"{p}.magnitude", "a bow radius >= 0 in m", allow_zero=True)
+        si = sys.shaft_index(bw.shaft)
+        shaft = sys.shafts[si]
+        first = sys.shaft_first_node[si]
+        dmin = min(shaft.outer_diameters)
+        if bw.magnitude > dmin / 10:
+            raise ConfigError(
+                f"{p}.magnitude", f"bow {bw.magnitude:.4g} m exceeds a tenth of the shaft diameter ({dmin / 10:.4g} m)"
+            )
+        if bw.shape == "kink":
+            if bw.node is None:
+                raise ConfigError(f"{p}.node", "a 'kink' bow needs the node it sits at")
+            check_node(bw.node, f"{p}.node")
+            if not first <= bw.node < first + shaft.n_nodes:
+                raise ConfigError(f"{p}.node", f"node {bw.node} is not on shaft {bw.shaft!r} ({first}..{first + shaft.n_nodes - 1})")
+        if bw.shape == "custom":
+            if len(bw.values) != shaft.n_nodes:
+                raise ConfigError(f"{p}.values", f"a 'custom' bow needs one value per node ({shaft.n_nodes})")
+            if bw.phases and len(bw.phases) != shaft.n_nodes:
+                raise ConfigError(f"{p}.phases", f"one phase per node ({shaft.n_nodes}) is expected")
+            if max(abs(v) for v in bw.values) > dmin / 10:
+                raise ConfigError(f"{p}.values", f"bow exceeds a tenth of the shaft diameter ({dmin / 10:.4g} m)")
+        if bw.shape in ("single-bend", "double-bend"):
+            brg = sorted(b.node for b in sys.bearings if first <= b.node < first + shaft.n_nodes)
+            if len(brg) < 2:
+                raise ConfigError(f"{p}.shape", f"shape {bw.shape!r} is defined between two bearings; shaft {bw.shaft!r} has {len(brg)}")
+    if len({bw.shaft for bw in sys.bows}) != len(sys.bows):
+        raise ConfigError("bow", "at most one bow per shaft")
+    for i, e in enumerate(sys.eccentricities):
+        check_node(e.node, f"eccentricity[{i}].node")
+        _positive(e.value, f"eccentricity[{i}].value", "an offset >= 0 in m", allow_zero=True)
+        dmin = min(sys.shafts[sys.shaft_of_node(e.node)].outer_diameters)
+        if e.value > dmin / 10:
+            raise ConfigError(
+                f"eccentricity[{i}].value", f"eccentricity {e.value:.4g} m exceeds a tenth of the shaft diameter ({dmin / 10:.4g} m)"
+            )
+
+
+__all__ = ["System", "MeshGeometry"]

@@ -1,0 +1,79 @@
+"""Figures of results: DTE time history, amplitude spectrum with orders marked, node orbit."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from ..results.metrics import mean_speed
+from ..results.signal import amplitude_spectrum
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..results.result import Result
+
+
+def _axes(ax):
+    import matplotlib  # noqa: F401
+
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
+    return ax
+
+
+def dte(result: "Result", ax=None, mesh: int = 0, t_span: Sequence[float] | None = None, label: str | None = None, **kw):
+    """Plot the DTE (um) against time (s); ``t_span`` = (t0, t1) limits the window."""
+    ax = _axes(ax)
+    t = result.time
+    d = result.ds["dte"].isel(mesh=mesh).values
+    if t_span is not None:
+        sel = (t >= t_span[0]) & (t <= t_span[1])
+        t, d = t[sel], d[sel]
+    ax.plot(t, d * 1e6, label=label, lw=0.8, **kw)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("DTE δ [µm]")
+    if label:
+        ax.legend(loc="upper right")
+    return ax
+
+
+def spectrum(result: "Result", ax=None, mesh: int = 0, variable: str = "dte", f_max: float | None = None,
+             label: str | None = None, orders: bool = True, **kw):  # fmt: skip
+    """Amplitude spectrum (um) of ``variable`` with f_m, its harmonics and the shaft frequencies marked."""
+    ax = _axes(ax)
+    ds = result.ds
+    f, a = amplitude_spectrum(result.time, ds[variable].isel(mesh=mesh).values)
+    fa = abs(mean_speed(ds, int(ds["mesh_node_a"].isel(mesh=mesh)))) / (2 * np.pi)
+    fb = abs(mean_speed(ds, int(ds["mesh_node_b"].isel(mesh=mesh)))) / (2 * np.pi)
+    fm = int(ds["mesh_teeth_a"].isel(mesh=mesh)) * fa
+    f_max = f_max or 3.5 * fm
+    sel = f <= f_max
+    ax.plot(f[sel], a[sel] * 1e6, lw=0.8, label=label, **kw)
+    if orders:
+        for k in range(1, int(f_max // fm) + 1):
+            ax.axvline(k * fm, color="0.6", ls="--", lw=0.6)
+            ax.annotate(f"{k}f_m" if k > 1 else "f_m", (k * fm, 1), xycoords=("data", "axes fraction"),
+                        ha="center", va="bottom", fontsize=7)  # fmt: skip
+        for fr, name in ((fa, "f_a"), (fb, "f_b")):
+            ax.axvline(fr, color="tab:red", ls=":", lw=0.6)
+            ax.annotate(name, (fr, 0.92), xycoords=("data", "axes fraction"), ha="left", fontsize=7, color="tab:red")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"amplitude of {variable} [µm]")
+    if label:
+        ax.legend(loc="upper right")
+    return ax
+
+
+def orbit(result: "Result", node: int, ax=None, label: str | None = None, **kw):
+    """Orbit of ``node``: y against x (um)."""
+    ax = _axes(ax)
+    x = result.ds["x"].sel(node=node).values
+    y = result.ds["y"].sel(node=node).values
+    ax.plot(x * 1e6, y * 1e6, lw=0.6, label=label or f"node {node}", **kw)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [µm]")
+    ax.set_ylabel("y [µm]")
+    ax.legend(loc="upper right")
+    return ax

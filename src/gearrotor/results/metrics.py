@@ -1,0 +1,88 @@
+"""Summary metrics of a result (MODEL.md section 9, REFERENCE.md).
+
+All values SI (m, Hz, rad/s). Shaft frequencies are taken from the actual mean speed over the
+recorded window, as the reference does.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from .signal import sine_amplitude
+
+#: Metric names, their units and meanings (the columns of ``summary.csv``).
+METRICS: dict[str, tuple[str, str]] = {
+    "dte_mean": ("m", "mean of the dynamic transmission error delta"),
+    "dte_rms": ("m", "RMS of delta - mean"),
+    "dte_p2p": ("m", "peak-to-peak of delta"),
+    "separated_fraction": ("1", "fraction of samples with the teeth separated"),
+    "back_contact_fraction": ("1", "fraction of samples in back-flank contact"),
+    "dte_amp_fa": ("m", "amplitude of delta at the rotation frequency of gear a's shaft"),
+    "dte_amp_fb": ("m", "amplitude of delta at the rotation frequency of gear b's shaft"),
+    "dte_amp_fm": ("m", "amplitude of delta at the mesh frequency"),
+    "dte_amp_fm_minus_fa": ("m", "amplitude of delta at f_m - f_a"),
+    "dte_amp_fm_plus_fa": ("m", "amplitude of delta at f_m + f_a"),
+    "dte_amp_fm_minus_fb": ("m", "amplitude of delta at f_m - f_b"),
+    "dte_amp_fm_plus_fb": ("m", "amplitude of delta at f_m + f_b"),
+    "te_rms": ("m", "RMS of the rotational transmission error TE - mean"),
+    "te_amp_fa": ("m", "amplitude of TE at f_a"),
+    "te_amp_fm": ("m", "amplitude of TE at f_m"),
+    "mesh_force_min": ("N", "smallest mesh force"),
+    "mesh_force_max": ("N", "largest mesh force"),
+    "f_a": ("Hz", "actual mean rotation frequency of gear a's shaft"),
+    "f_b": ("Hz", "actual mean rotation frequency of gear b's shaft"),
+    "f_m": ("Hz", "actual mean mesh frequency"),
+    "speed_offset_a": ("rad/s", "mean speed of gear a minus its nominal speed"),
+}
+
+
+def mean_speed(ds: xr.Dataset, node: int) -> float:
+    """Actual mean angular speed of ``node`` over the window (rad/s, signed)."""
+    th = ds["theta"].sel(node=node).values
+    t = ds["time"].values
+    w0 = float(ds["nominal_speed"].sel(node=node))
+    return w0 + (th[-1] - th[0]) / (t[-1] - t[0])
+
+
+def summary(ds: xr.Dataset, mesh: int = 0) -> dict[str, float]:
+    """The metrics of :data:`METRICS` for mesh number ``mesh`` of a result dataset."""
+    t = ds["time"].values
+    sel = {"mesh": mesh}
+    d = ds["dte"].isel(sel).values
+    te = ds["te"].isel(sel).values
+    contact = ds["contact"].isel(sel).values
+    force = ds["mesh_force"].isel(sel).values
+    na = int(ds["mesh_node_a"].isel(sel))
+    nb = int(ds["mesh_node_b"].isel(sel))
+    za = int(ds["mesh_teeth_a"].isel(sel))
+    wa = mean_speed(ds, na)
+    wb = mean_speed(ds, nb)
+    fa, fb = abs(wa) / (2 * math.pi), abs(wb) / (2 * math.pi)
+    fm = za * fa
+    out = {
+        "dte_mean": float(np.mean(d)),
+        "dte_rms": float(np.std(d)),
+        "dte_p2p": float(np.ptp(d)),
+        "separated_fraction": float(np.mean(contact == 0)),
+        "back_contact_fraction": float(np.mean(contact < 0)),
+        "dte_amp_fa": sine_amplitude(t, d, fa),
+        "dte_amp_fb": sine_amplitude(t, d, fb),
+        "dte_amp_fm": sine_amplitude(t, d, fm),
+        "dte_amp_fm_minus_fa": sine_amplitude(t, d, fm - fa),
+        "dte_amp_fm_plus_fa": sine_amplitude(t, d, fm + fa),
+        "dte_amp_fm_minus_fb": sine_amplitude(t, d, fm - fb),
+        "dte_amp_fm_plus_fb": sine_amplitude(t, d, fm + fb),
+        "te_rms": float(np.std(te)),
+        "te_amp_fa": sine_amplitude(t, te, fa),
+        "te_amp_fm": sine_amplitude(t, te, fm),
+        "mesh_force_min": float(np.min(force)),
+        "mesh_force_max": float(np.max(force)),
+        "f_a": fa,
+        "f_b": fb,
+        "f_m": fm,
+        "speed_offset_a": wa - float(ds["nominal_speed"].sel(node=na)),
+    }
+    return out

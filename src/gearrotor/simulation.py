@@ -1,0 +1,241 @@
+"""Time simulation: static start, transient, sampled steady state (MODEL.md section 8).
+
+The one-line happy path is :func:`simulate`; :class:`Simulation` exposes the steps (assembly,
+equilibrium, step size, integration) for users who need them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Callable
+
+import numpy as np
+
+from .dynamics.assembly import Assembly, assemble
+from .dynamics.linear import natural_frequencies, static_equilibrium
+from .errors import ConfigError, SimulationError
+from .mesh.kinematics import N_MO
+from .model.system import System
+from .solvers.base import SolverOptions, default_time_step, substeps
+from .dynamics.kernel import work_arrays
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """What to simulate and how.
+
+    Parameters
+    ----------
+    transient : float
+        Time simulated and discarded before recording (s).
+    duration : float
+        Recorded steady-state time (s).
+    sample_dt : float
+        Output interval (s).
+    solver : SolverOptions
+        Integrator and its step or tolerances.
+    with_velocity : bool
+        Also record the velocities of every DOF.
+    """
+
+    transient: float = 0.2
+    duration: float = 0.36
+    sample_dt: float = 5e-6
+    solver: SolverOptions = field(default_factory=SolverOptions)
+    with_velocity: bool = False
+
+    def __post_init__(self):
+        for key in ("transient",):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v >= 0):
+                raise ConfigError(f"simulation.{key}", f"must be a time >= 0 in s, got {v!r}")
+        for key in ("duration", "sample_dt"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"simulation.{key}", f"must be a positive time in s, got {v!r}")
+        if self.sample_dt > self.duration:
+            raise ConfigError("simulation.sample_dt", "the output interval is longer than the recorded duration")
+
+    @property
+    def n_samples(self) -> int:
+        """Number of recorded samples."""
+        return int(round(self.duration / self.sample_dt))
+
+
+@dataclass
+class RunOutput:
+    """Raw arrays of a run (SI), before they become a :class:`~gearrotor.results.Result`."""
+
+    time: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray | None
+    mesh: np.ndarray
+    bearing: np.ndarray
+    y_end: np.ndarray
+    dt: float | None
+    stats: dict
+
+
+class Simulation:
+    """A system prepared for time integration.
+
+    Parameters
+    ----------
+    system : System
+        The model (validated on construction).
+    options : SimulationOptions
+        Times, sampling and solver.
+    """
+
+    def __init__(self, system: System, options: SimulationOptions | None = None):
+        self.system = system.validate()
+        self.options = options or SimulationOptions()
+        self.assembly: Assembly = assemble(system)
+        self._q0: np.ndarray | None = None
+        self._frequencies: np.ndarray | None = None
+
+    # ------------------------------------------------------------------ set-up
+    @property
+    def equilibrium(self) -> np.ndarray:
+        """Static equilibrium displacements (MODEL.md section 8)."""
+        if self._q0 is None:
+            self._q0 = static_equilibrium(self.assembly)
+        return self._q0
+
+    @property
+    def natural_frequencies(self) -> np.ndarray:
+        """Natural frequencies of the linearised healthy system (Hz)."""
+        if self._frequencies is None:
+            self._frequencies = natural_frequencies(self.assembly, self.equilibrium)
+        return self._frequencies
+
+    @property
+    def dt(self) -> float:
+        """The fixed time step used by ``rk4`` (s)."""
+        if self.options.solver.dt is not None:
+            substeps(self.options.solver.dt, self.options.sample_dt)
+            return self.options.solver.dt
+        fm = max((self.system.mesh_geometry(m).mesh_frequency for m in self.system.meshes), default=0.0)
+        return default_time_step(float(self.natural_frequencies[-1]), fm, self.options.sample_dt)
+
+    def initial_state(self) -> np.ndarray:
+        """State [q, qd] at t = 0: the healthy static equilibrium, zero vibration velocity."""
+        n = self.assembly.n_dof
+        y0 = np.zeros(2 * n)
+        y0[:n] = self.equilibrium
+        return y0
+
+    # ------------------------------------------------------------------ run
+    def run(self, progress: Callable[[float], None] | None = None, y0: np.ndarray | None = None, t0: float = 0.0) -> RunOutput:
+        """Integrate: discard ``transient``, then record ``duration``.
+
+        ``progress`` is called with the simulated time advanced since the last call (s).
+        """
+        from .solvers.dopri5 import dopri5_samples
+        from .solvers.rk4 import rk4_samples
+
+        opt = self.options
+        asm = self.assembly
+        P = asm.params()
+        nd, nm, nb = asm.n_dof, asm.mesh_i.shape[0], asm.brg_i.shape[0]
+        y = (self.initial_state() if y0 is None else np.array(y0, dtype=float)).copy()
+        W, f, mo = work_arrays(asm.n_nodes, nd, nm)
+        limit = 0.1 * min(min(s.outer_diameters) for s in self.system.shafts)
+        method = opt.solver.method
+        dt = self.dt if method == "rk4" else None
+        nsub = substeps(dt, opt.sample_dt) if dt else 0
+        stats = np.zeros(3, dtype=np.int64)
+        h = [dt or opt.sample_dt / 4]
+
+        n_rec = opt.n_samples
+        n_tr = int(round(opt.transient / opt.sample_dt))
+        out_q = np.empty((n_rec, nd))
+        out_qd = np.empty((n_rec, nd)) if opt.with_velocity else np.empty((0, nd))
+        out_mesh = np.empty((n_rec, max(nm, 1), N_MO))
+        out_brg = np.empty((n_rec, nb, 2))
+        dummy = (np.empty((1, nd)), np.empty((1, nd)), np.empty((1, max(nm, 1), N_MO)), np.empty((1, nb, 2)))
+        chunk = max(1, int(round(0.005 / opt.sample_dt)))
+
+        def advance(t_start, k0, count, record_on):
+            if record_on:
+                bufs = (out_q[k0 : k0 + count], out_qd[k0 : k0 + count] if opt.with_velocity else dummy[1],
+                        out_mesh[k0 : k0 + count], out_brg[k0 : k0 + count])  # fmt: skip
+            else:
+                bufs = dummy
+            if method == "rk4":
+                status = rk4_samples(t_start, y, dt, nsub, count, P, W, f, mo, *bufs, record_on, opt.with_velocity, limit)
+            else:
+                status, h[0] = dopri5_samples(
+                    t_start, y, h[0], opt.solver.rtol, opt.solver.atol, opt.sample_dt, count, P, W, f, mo, *bufs,
+                    record_on, opt.with_velocity, limit, opt.sample_dt, stats,
+                )  # fmt: skip
+            if status >= 0:
+                t_fail = t_start + (status + 1) * opt.sample_dt
+                raise SimulationError(self._divergence_message(t_fail, dt))
+
+        t = t0
+        for phase_samples, record_on in ((n_tr, False), (n_rec, True)):
+            k = 0
+            while k < phase_samples:
+                count = min(chunk, phase_samples - k)
+                advance(t, k, count, record_on)
+                t = t + count * opt.sample_dt
+                k += count
+                if progress is not None:
+                    progress(count * opt.sample_dt)
+        t_rec0 = t0 + n_tr * opt.sample_dt
+        time = t_rec0 + np.arange(n_rec) * opt.sample_dt
+        st = {"method": method}
+        if method == "rk4":
+            st.update(dt=dt, steps=(n_tr + n_rec) * nsub, rhs_evaluations=4 * (n_tr + n_rec) * nsub)
+        else:
+            st.update(steps=int(stats[0]), rejected=int(stats[1]), rhs_evaluations=int(stats[2]))
+        return RunOutput(time, out_q, out_qd if opt.with_velocity else None, out_mesh[:, :nm], out_brg, y.copy(), dt, st)
+
+    def _divergence_message(self, t_fail: float, dt: float | None) -> str:
+        where = f"the run diverged at t = {t_fail:.6g} s (NaN or a displacement beyond a tenth of the shaft diameter)"
+        if dt is not None:
+            f_max = float(self.natural_frequencies[-1])
+            stab = 2.78 / (2 * math.pi * f_max) if f_max > 0 else math.inf
+            if dt > 0.8 * stab:
+                return (f"{where}: the time step dt = {dt:.3g} s is too large for the highest natural frequency "
+                        f"{f_max:.4g} Hz (RK4 is stable up to about {stab:.3g} s); leave simulation.dt at 'auto' "
+                        "or reduce it")  # fmt: skip
+        return (f"{where}: the configuration is probably unstable (check the bearing support, the torques, the "
+                "damping and the mesh parameters), or the time step is too large (try simulation.dt smaller, or "
+                "solver = 'dopri5')")  # fmt: skip
+
+
+def simulate(system: System, options: SimulationOptions | None = None, *, progress: bool = False, **kwargs):
+    """Simulate ``system`` and return its steady-state :class:`~gearrotor.results.Result`.
+
+    Parameters
+    ----------
+    system : System
+        The model, e.g. ``gearrotor.presets.paper()``.
+    options : SimulationOptions, optional
+        Times, sampling and solver; keyword arguments (``transient``, ``duration``,
+        ``sample_dt``, ``with_velocity``) override its fields.
+    progress : bool
+        Show a progress bar (tqdm).
+    """
+    from .results.result import Result
+
+    options = options or SimulationOptions()
+    if kwargs:
+        unknown = set(kwargs) - {"transient", "duration", "sample_dt", "with_velocity", "solver"}
+        if unknown:
+            raise TypeError(f"simulate() got unexpected keyword arguments {sorted(unknown)}")
+        options = replace(options, **kwargs)
+    sim = Simulation(system, options)
+    if progress:
+        from tqdm.auto import tqdm
+
+        total = options.transient + options.duration
+        with tqdm(total=round(total, 6), unit="s sim", desc=system.name or "simulate", leave=False,
+                  bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}]") as bar:  # fmt: skip
+            out = sim.run(progress=lambda dt: bar.update(dt))
+    else:
+        out = sim.run()
+    return Result.from_run(sim, out)

@@ -1,0 +1,82 @@
+"""The solver interface and the default time step.
+
+A solver advances the state over a whole number of output samples and writes the outputs. It
+runs in compiled code; the Python loop around it only splits the run into chunks (for the
+progress bar and for the divergence check).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+
+SOLVERS = ("rk4", "dopri5")
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """How to integrate.
+
+    Parameters
+    ----------
+    method : str
+        ``"rk4"`` (fixed step, the default) or ``"dopri5"`` (adaptive Dormand-Prince 5(4)).
+    dt : float or None
+        Fixed step for ``rk4`` (s); ``None`` derives it from the model, see :func:`default_time_step`.
+    rtol, atol : float
+        Tolerances of ``dopri5``.
+    """
+
+    method: str = "rk4"
+    dt: float | None = None
+    rtol: float = 1e-7
+    atol: float = 1e-12
+
+    def __post_init__(self):
+        if self.method not in SOLVERS:
+            raise ConfigError("simulation.solver", f"unknown solver {self.method!r}; expected one of {SOLVERS}")
+        if self.dt is not None and not (math.isfinite(self.dt) and self.dt > 0):
+            raise ConfigError("simulation.dt", f"must be a positive time step in s or 'auto', got {self.dt!r}")
+        for key in ("rtol", "atol"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"simulation.{key}", f"must be a positive number, got {v!r}")
+
+
+#: Steps per period of the highest natural frequency (RK4: omega dt = 2 pi / N).
+STEPS_PER_HIGHEST_PERIOD = 24
+#: Steps per mesh period at least.
+STEPS_PER_MESH_PERIOD = 400
+
+
+def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float) -> float:
+    """The RK4 step (s) that converges the paper cases, dividing ``sample_dt`` exactly.
+
+    dt = min(1 / (24 f_max), 1 / (400 f_m)), reduced so that the output interval is a whole
+    number of steps. For the paper preset (f_max = 29.96 kHz, f_m = 833 Hz) and 5 us samples
+    this is 1.25 us, the reference's step; halving it changes the DTE RMS by < 0.01 %.
+    """
+    target = 1.0 / (STEPS_PER_HIGHEST_PERIOD * f_max) if f_max > 0 else math.inf
+    if mesh_frequency > 0:
+        target = min(target, 1.0 / (STEPS_PER_MESH_PERIOD * mesh_frequency))
+    if not math.isfinite(target):
+        target = sample_dt
+    nsub = max(1, math.ceil(sample_dt / target * (1 - 1e-12)))
+    return sample_dt / nsub
+
+
+def substeps(dt: float, sample_dt: float) -> int:
+    """Number of steps of ``dt`` per output sample; ``sample_dt`` must be a multiple of ``dt``."""
+    n = round(sample_dt / dt)
+    if n < 1 or abs(n * dt - sample_dt) > 1e-9 * sample_dt:
+        raise ConfigError("simulation.dt", f"the output interval {sample_dt:.6g} s must be a whole multiple of dt = {dt:.6g} s")
+    return int(n)
+
+
+def translation_limit(asm_dof: np.ndarray, diameters: list[float]) -> float:
+    """Displacement (m) beyond which a run is taken to have diverged: a tenth of the thinnest shaft."""
+    return 0.1 * min(diameters)

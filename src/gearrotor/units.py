@@ -1,0 +1,103 @@
+"""Quantities with units at the boundary, SI floats inside.
+
+Every value read from a configuration file or passed by a user may be a plain number (taken
+as SI) or a string with a unit (``"0.05 mm"``, ``"2000 rpm"``, ``"20 deg"``). :func:`to_si`
+converts it to a float in the SI unit of the expected dimension, or raises
+:class:`~gearrotor.errors.ConfigError` naming the field.
+
+pint is imported lazily, on the first string with a unit, so that importing gearrotor stays
+fast.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from typing import Any
+
+from .errors import ConfigError
+
+#: SI unit of each dimension name used in the configuration schema.
+SI_UNITS: dict[str, str] = {
+    "length": "m",
+    "mass": "kg",
+    "inertia": "kg*m**2",
+    "angle": "rad",
+    "speed": "rad/s",
+    "time": "s",
+    "frequency": "Hz",
+    "stiffness": "N/m",
+    "damping": "N*s/m",
+    "torque": "N*m",
+    "torsional_damping": "N*m*s/rad",
+    "pressure": "Pa",
+    "density": "kg/m**3",
+    "acceleration": "m/s**2",
+    "dimensionless": "",
+}
+
+
+@lru_cache(maxsize=1)
+def registry():  # pragma: no cover - trivial
+    """The package's pint unit registry (created on first use)."""
+    import pint
+
+    ureg = pint.UnitRegistry()
+    ureg.define("rpm = revolution / minute")
+    return ureg
+
+
+def to_si(value: Any, dimension: str, field: str) -> float:
+    """Convert ``value`` to a float in the SI unit of ``dimension``.
+
+    Parameters
+    ----------
+    value : float, int or str
+        A number (already SI) or a string such as ``"0.05 mm"``.
+    dimension : str
+        A key of :data:`SI_UNITS`.
+    field : str
+        The configuration path of the value, used in error messages.
+
+    Returns
+    -------
+    float
+        The value in SI units (rad for angles, rad/s for speeds).
+    """
+    if isinstance(value, bool):
+        raise ConfigError(field, f"expected a number or a string with a unit of {dimension}, got {value!r}")
+    if isinstance(value, (int, float)):
+        out = float(value)
+    elif isinstance(value, str):
+        out = _parse(value, dimension, field)
+    else:
+        raise ConfigError(
+            field, f"expected a number or a string with a unit of {dimension}, got {type(value).__name__} {value!r}"
+        )
+    if not math.isfinite(out):
+        raise ConfigError(field, f"expected a finite number, got {value!r}")
+    return out
+
+
+def _parse(text: str, dimension: str, field: str) -> float:
+    import pint
+
+    ureg = registry()
+    target = SI_UNITS[dimension]
+    try:
+        q = ureg.Quantity(text.strip())
+    except Exception as exc:  # pint raises several types for malformed strings
+        raise ConfigError(field, f"cannot read {text!r} as a quantity ({exc})") from None
+    if not isinstance(q, pint.Quantity):
+        return float(q)
+    try:
+        if dimension == "speed" and q.check("[frequency]") and not q.units == ureg.Hz:
+            # 'rpm', 'rad/s', 'rev/s' are all 1/time in pint; rad is dimensionless.
+            return float(q.to("rad/s").magnitude)
+        if dimension == "speed" and q.units == ureg.Hz:
+            return float(q.to("Hz").magnitude) * 2.0 * math.pi
+        return float(q.to(target).magnitude) if target else float(q.to("dimensionless").magnitude)
+    except pint.DimensionalityError:
+        raise ConfigError(
+            field, f"{text!r} has the wrong unit: expected a {dimension.replace('_', ' ')} (SI unit {target or '1'})"
+        ) from None
