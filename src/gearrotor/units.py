@@ -62,7 +62,9 @@ def to_si(value: Any, dimension: str, field: str) -> float:
     Returns
     -------
     float
-        The value in SI units (rad for angles, rad/s for speeds).
+        The value in SI units (rad for angles, rad/s for speeds). For a speed, rpm, rad/s and
+        deg/s are rotation speeds and hertz-type units count cycles (``"1 Hz"`` is 2 pi rad/s);
+        for a frequency, ``"60 rpm"`` is 1 Hz.
     """
     if isinstance(value, bool):
         raise ConfigError(field, f"expected a number or a string with a unit of {dimension}, got {value!r}")
@@ -79,6 +81,11 @@ def to_si(value: Any, dimension: str, field: str) -> float:
     return out
 
 
+def _expected(dimension: str) -> str:
+    target = SI_UNITS[dimension]
+    return f"a {dimension.replace('_', ' ')} (a number in {target or '1'}, or a string with a unit)"
+
+
 def _parse(text: str, dimension: str, field: str) -> float:
     import pint
 
@@ -87,17 +94,26 @@ def _parse(text: str, dimension: str, field: str) -> float:
     try:
         q = ureg.Quantity(text.strip())
     except Exception as exc:  # pint raises several types for malformed strings
-        raise ConfigError(field, f"cannot read {text!r} as a quantity ({exc})") from None
-    if not isinstance(q, pint.Quantity):
-        return float(q)
+        raise ConfigError(field, f"cannot read {text!r} as a quantity ({exc}); expected {_expected(dimension)}") from None
+    if not isinstance(q, pint.Quantity):  # pragma: no cover - older pint returned plain numbers
+        q = ureg.Quantity(float(q))
     try:
-        if dimension == "speed" and q.check("[frequency]") and not q.units == ureg.Hz:
-            # 'rpm', 'rad/s', 'rev/s' are all 1/time in pint; rad is dimensionless.
-            return float(q.to("rad/s").magnitude)
-        if dimension == "speed" and q.units == ureg.Hz:
-            return float(q.to("Hz").magnitude) * 2.0 * math.pi
+        if dimension in ("speed", "frequency") and q.check("[frequency]"):
+            # pint makes rad dimensionless, so rpm, rad/s, Hz and 1/s all have the dimension 1/time.
+            # Tell them apart by their units: an angle per time (rpm, rad/s, deg/s) is a rotation
+            # speed, a hertz-type unit (Hz, kHz) counts cycles (2 pi rad), plain 1/s is rad/s.
+            angular = any(name == "radian" for name, _ in q.to_root_units().unit_items())
+            cycles = any(name.endswith("hertz") for name, _ in q.unit_items())
+            rad_s = float(q.to("1/s").magnitude)
+            if dimension == "speed":
+                return rad_s * 2.0 * math.pi if cycles and not angular else rad_s
+            return rad_s / (2.0 * math.pi) if angular else rad_s
         return float(q.to(target).magnitude) if target else float(q.to("dimensionless").magnitude)
     except pint.DimensionalityError:
+        if q.dimensionless and target and dimension != "angle":
+            raise ConfigError(
+                field, f"{text!r} has no unit: expected a {dimension.replace('_', ' ')}, a number in {target} or a string with a unit"
+            ) from None
         raise ConfigError(
-            field, f"{text!r} has the wrong unit: expected a {dimension.replace('_', ' ')} (SI unit {target or '1'})"
+            field, f"{text!r} has the wrong unit ({q.units:~}): expected {_expected(dimension)}"
         ) from None

@@ -14,11 +14,25 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError
-from ..model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Material, Mesh, Shaft
+from ..model.elements import (
+    BOW_FORMULATIONS,
+    BOW_SHAPES,
+    DRIVE_LAWS,
+    KINEMATICS,
+    Bearing,
+    Bow,
+    Disk,
+    Drive,
+    Eccentricity,
+    Gear,
+    Material,
+    Mesh,
+    Shaft,
+)
 from ..model.system import System
 from ..simulation import SimulationOptions
-from ..solvers.base import SolverOptions
-from ..units import to_si
+from ..solvers.base import SOLVERS, SolverOptions, substeps
+from ..units import SI_UNITS, to_si
 
 _REQUIRED = object()
 
@@ -28,26 +42,39 @@ class _Table:
 
     def __init__(self, data: Any, path: str):
         if not isinstance(data, dict):
-            raise ConfigError(path, f"expected a table, got {type(data).__name__}")
+            raise ConfigError(path or "file", f"expected a table, got {type(data).__name__} {data!r}")
         self.data = dict(data)
         self.path = path
+        self.known: list[str] = []  # every key asked for, in order, for the unknown-key message
 
     def field(self, key: str) -> str:
         return f"{self.path}.{key}" if self.path else key
 
-    def raw(self, key: str, default: Any = _REQUIRED) -> Any:
+    def raw(self, key: str, default: Any = _REQUIRED, expected: str = "a value") -> Any:
+        if key not in self.known:
+            self.known.append(key)
         if key not in self.data:
             if default is _REQUIRED:
-                raise ConfigError(self.field(key), "is missing")
+                raise ConfigError(self.field(key), f"is missing: expected {expected}")
             return default
         return self.data.pop(key)
 
     def quantity(self, key: str, dimension: str, default: Any = _REQUIRED) -> float:
-        v = self.raw(key, default)
+        v = self.raw(key, default, _expected(dimension))
         return v if v is None else to_si(v, dimension, self.field(key))
 
+    def auto(self, key: str, dimension: str) -> float | None:
+        """A quantity that may be the string "auto" (the default), giving None."""
+        v = self.raw(key, "auto")
+        if isinstance(v, str) and v.strip() == "auto":
+            return None
+        try:
+            return to_si(v, dimension, self.field(key))
+        except ConfigError:
+            raise ConfigError(self.field(key), f'expected "auto" or {_expected(dimension)}, got {v!r}') from None
+
     def quantities(self, key: str, dimension: str, n: int, default: Any = _REQUIRED) -> tuple[float, ...]:
-        v = self.raw(key, default)
+        v = self.raw(key, default, f"{_expected(dimension)}, or a list of {n} (one per segment)")
         if isinstance(v, list):
             if len(v) != n:
                 raise ConfigError(self.field(key), f"expected {n} values (one per segment), got {len(v)}")
@@ -55,7 +82,7 @@ class _Table:
         return (to_si(v, dimension, self.field(key)),) * n
 
     def integer(self, key: str, default: Any = _REQUIRED) -> int | None:
-        v = self.raw(key, default)
+        v = self.raw(key, default, "an integer")
         if v is None:
             return None
         if isinstance(v, bool) or not isinstance(v, int):
@@ -63,15 +90,16 @@ class _Table:
         return v
 
     def string(self, key: str, default: Any = _REQUIRED, choices: tuple[str, ...] | None = None) -> str:
-        v = self.raw(key, default)
+        v = self.raw(key, default, "a string" if choices is None else f"one of {list(choices)}")
         if not isinstance(v, str):
-            raise ConfigError(self.field(key), f"expected a string, got {v!r}")
+            what = "a string" if choices is None else f"a string, one of {list(choices)}"
+            raise ConfigError(self.field(key), f"expected {what}, got {v!r}")
         if choices is not None and v not in choices:
             raise ConfigError(self.field(key), f"unknown value {v!r}; expected one of {list(choices)}")
         return v
 
     def boolean(self, key: str, default: Any = _REQUIRED) -> bool:
-        v = self.raw(key, default)
+        v = self.raw(key, default, "true or false")
         if not isinstance(v, bool):
             raise ConfigError(self.field(key), f"expected true or false, got {v!r}")
         return v
@@ -85,23 +113,39 @@ class _Table:
     def finish(self) -> None:
         if self.data:
             keys = ", ".join(sorted(self.data))
-            raise ConfigError(self.field(sorted(self.data)[0]), f"unknown key(s) {keys}")
+            where = f"in [{self.path}]" if self.path else "at the top level"
+            raise ConfigError(
+                self.field(sorted(self.data)[0]), f"unknown key(s) {keys} {where}; expected keys: {', '.join(self.known)}"
+            )
+
+
+def _expected(dimension: str) -> str:
+    unit = SI_UNITS[dimension]
+    return f"a {dimension.replace('_', ' ')} (a number in {unit or '1'}, or a string with a unit)"
 
 
 def _shaft(t: _Table) -> Shaft:
     name = t.string("name")
+    t.known += ["nodes", "length", "segment_lengths"]
     if "segment_lengths" in t.data:
         lengths_raw = t.raw("segment_lengths")
         if not isinstance(lengths_raw, list) or not lengths_raw:
-            raise ConfigError(t.field("segment_lengths"), "expected a non-empty list of lengths")
-        lengths = tuple(to_si(x, "length", f"{t.field('segment_lengths')}[{i}]") for i, x in enumerate(lengths_raw))
+            raise ConfigError(t.field("segment_lengths"), f"expected a non-empty list of lengths in m, got {lengths_raw!r}")
         if "nodes" in t.data or "length" in t.data:
             raise ConfigError(t.field("segment_lengths"), "give either segment_lengths or nodes and length, not both")
+        lengths = tuple(to_si(x, "length", f"{t.field('segment_lengths')}[{i}]") for i, x in enumerate(lengths_raw))
+        for i, x in enumerate(lengths):
+            if not x > 0:
+                raise ConfigError(f"{t.field('segment_lengths')}[{i}]", f"must be a positive length in m, got {x!r}")
     else:
+        if "nodes" not in t.data:
+            raise ConfigError(t.field("nodes"), "is missing: expected nodes (an integer >= 2) and length, or segment_lengths")
         n = t.integer("nodes")
-        if n is None or n < 2:
+        if n < 2:
             raise ConfigError(t.field("nodes"), f"a shaft needs at least 2 nodes, got {n!r}")
         length = t.quantity("length", "length")
+        if not length > 0:
+            raise ConfigError(t.field("length"), f"must be a positive length in m, got {length!r}")
         lengths = (length / (n - 1),) * (n - 1)
     ns = len(lengths)
     d = t.quantities("outer_diameter", "length", ns)
@@ -154,11 +198,7 @@ def _bearing(t: _Table) -> Bearing:
 
 
 def _mesh(t: _Table, k: int) -> Mesh:
-    eps = t.raw("contact_ratio", "auto")
-    if eps == "auto":
-        eps_v = None
-    else:
-        eps_v = to_si(eps, "dimensionless", t.field("contact_ratio"))
+    eps_v = t.auto("contact_ratio", "dimensionless")
     m = Mesh(
         gear_a=t.string("gear_a"),
         gear_b=t.string("gear_b"),
@@ -166,7 +206,7 @@ def _mesh(t: _Table, k: int) -> Mesh:
         k_double=t.quantity("k_double", "stiffness"),
         damping_ratio=t.quantity("damping_ratio", "dimensionless", 0.07),
         backlash=t.quantity("backlash", "length"),
-        kinematics=t.string("kinematics", "involute"),
+        kinematics=t.string("kinematics", "involute", choices=KINEMATICS),
         contact_ratio=eps_v,
         gamma0=t.quantity("gamma0", "angle", 0.0),
         mesh_phase=t.quantity("mesh_phase", "dimensionless", 0.0),
@@ -177,11 +217,12 @@ def _mesh(t: _Table, k: int) -> Mesh:
 
 
 def _bow(t: _Table) -> Bow:
-    shape = t.string("shape", "single-bend")
+    shape = t.string("shape", "single-bend", choices=BOW_SHAPES)
     values = t.raw("values", [])
     phases = t.raw("phases", [])
-    if not isinstance(values, list) or not isinstance(phases, list):
-        raise ConfigError(t.field("values"), "expected lists of values and phases per node")
+    for key, v, what in (("values", values, "lengths in m"), ("phases", phases, "angles in rad")):
+        if not isinstance(v, list):
+            raise ConfigError(t.field(key), f"expected a list of {what}, one per node of the shaft, got {v!r}")
     b = Bow(
         shaft=t.string("shaft"),
         magnitude=t.quantity("magnitude", "length", 0.0 if shape == "custom" else _REQUIRED),
@@ -190,7 +231,7 @@ def _bow(t: _Table) -> Bow:
         node=t.integer("node", None),
         values=tuple(to_si(v, "length", f"{t.field('values')}[{i}]") for i, v in enumerate(values)),
         phases=tuple(to_si(v, "angle", f"{t.field('phases')}[{i}]") for i, v in enumerate(phases)),
-        formulation=t.string("formulation", "balanced"),
+        formulation=t.string("formulation", "balanced", choices=BOW_FORMULATIONS),
     )
     t.finish()
     return b
@@ -203,14 +244,13 @@ def _eccentricity(t: _Table) -> Eccentricity:
 
 
 def _drive(t: _Table) -> Drive:
-    out_t = t.raw("output_torque", "auto")
     d = Drive(
-        law=t.string("law", "torque"),
+        law=t.string("law", "torque", choices=DRIVE_LAWS),
         input_node=t.integer("input_node"),
         input_speed=t.quantity("input_speed", "speed"),
         input_torque=t.quantity("input_torque", "torque", 0.0),
         output_node=t.integer("output_node", None),
-        output_torque=None if out_t == "auto" else to_si(out_t, "torque", t.field("output_torque")),
+        output_torque=t.auto("output_torque", "torque"),
         motor_slope=t.quantity("motor_slope", "torsional_damping", 0.0),
     )
     t.finish()
@@ -218,10 +258,9 @@ def _drive(t: _Table) -> Drive:
 
 
 def _simulation(t: _Table) -> SimulationOptions:
-    dt = t.raw("dt", "auto")
     solver = SolverOptions(
-        method=t.string("solver", "rk4"),
-        dt=None if dt == "auto" else to_si(dt, "time", t.field("dt")),
+        method=t.string("solver", "rk4", choices=SOLVERS),
+        dt=t.auto("dt", "time"),
         rtol=t.quantity("rtol", "dimensionless", 1e-7),
         atol=t.quantity("atol", "dimensionless", 1e-12),
     )
@@ -233,6 +272,8 @@ def _simulation(t: _Table) -> SimulationOptions:
         with_velocity=t.boolean("with_velocity", False),
     )
     t.finish()
+    if solver.dt is not None:
+        substeps(solver.dt, opt.sample_dt)  # the output interval must be a whole number of steps
     return opt
 
 
@@ -248,7 +289,7 @@ def from_dict(data: dict) -> tuple[System, SimulationOptions]:
     meshes = tuple(_mesh(_Table(s, f"mesh[{i}]"), i) for i, s in enumerate(top.array("mesh")))
     bows = tuple(_bow(_Table(s, f"bow[{i}]")) for i, s in enumerate(top.array("bow")))
     eccs = tuple(_eccentricity(_Table(s, f"eccentricity[{i}]")) for i, s in enumerate(top.array("eccentricity")))
-    drive = _drive(_Table(top.raw("drive"), "drive"))
+    drive = _drive(_Table(top.raw("drive", expected="a [drive] table"), "drive"))
     options = _simulation(_Table(top.raw("simulation", {}), "simulation"))
     top.finish()
     system = System(shafts, gears, bearings, meshes, drive, disks=disks, bows=bows, eccentricities=eccs,

@@ -12,6 +12,10 @@ from ..model.system import System
 from ..simulation import SimulationOptions
 
 
+#: TOML basic-string escapes; other control characters are written as \uXXXX.
+_ESCAPES = {"\\": "\\\\", '"': '\\"', "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
+
+
 def _v(x) -> str:
     if isinstance(x, bool):
         return "true" if x else "false"
@@ -22,7 +26,7 @@ def _v(x) -> str:
             raise ValueError(f"cannot write {x!r} to TOML")
         return repr(x)
     if isinstance(x, str):
-        return '"' + x.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        return '"' + "".join(_ESCAPES.get(c, c if c >= " " and c != "\x7f" else f"\\u{ord(c):04x}") for c in x) + '"'
     if isinstance(x, (list, tuple)):
         return "[" + ", ".join(_v(e) for e in x) + "]"
     raise TypeError(f"cannot write {type(x).__name__} to TOML")
@@ -96,8 +100,9 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
     for bw in system.bows:
         L += ["", "[[bow]]", _line("shaft", bw.shaft), _line("shape", bw.shape, "single-bend | double-bend | kink | custom"),
               _line("formulation", bw.formulation, "balanced (the paper's) | unbalanced (classical bowed rotor)")]  # fmt: skip
-        if bw.shape != "custom":
-            L.append(_line("magnitude", bw.magnitude, "m, largest bow radius along the shaft (half the TIR)"))
+        if bw.shape != "custom" or bw.magnitude != 0.0:
+            L.append(_line("magnitude", bw.magnitude, "m, largest bow radius along the shaft (half the TIR)"
+                           + ("; unused by 'custom'" if bw.shape == "custom" else "")))  # fmt: skip
         L.append(_line("phase", bw.phase, "rad, in the shaft-fixed frame"))
         if bw.node is not None:
             L.append(_line("node", bw.node, "node of a kink"))
@@ -114,6 +119,7 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
           _line("input_torque", d.input_torque, "N m, in the direction of rotation")]  # fmt: skip
     if d.output_node is not None:
         L.append(_line("output_node", d.output_node))
+    if d.output_node is not None or d.output_torque is not None:
         L.append(_line("output_torque", "auto" if d.output_torque is None else d.output_torque,
                        'N m, opposing the rotation; "auto" balances the input'))  # fmt: skip
     L.append(_line("motor_slope", d.motor_slope, "N m s/rad, for law = motor"))

@@ -132,7 +132,9 @@ class System:
         for i, w in enumerate(speeds):
             if w is None:
                 raise ConfigError(
-                    f"shaft[{i}]", f"shaft {self.shafts[i].name!r} is not connected to the input shaft by meshes"
+                    f"shaft[{i}]",
+                    f"shaft {self.shafts[i].name!r} is not connected to the input shaft by meshes; expected every "
+                    f"shaft to be joined, through meshes, to the shaft of drive.input_node ({self.drive.input_node})",
                 )
         return tuple(float(w) for w in speeds)  # type: ignore[arg-type]
 
@@ -185,8 +187,14 @@ class System:
 
 
 def _positive(value: float, field_: str, what: str = "a positive number", allow_zero: bool = False) -> None:
-    if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if not number or not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
         raise ConfigError(field_, f"must be {what}, got {value!r}")
+
+
+def _finite(value: float, field_: str, what: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(field_, f"must be {what} (a finite number), got {value!r}")
 
 
 def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads best
@@ -202,12 +210,21 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         n = len(s.segment_lengths)
         if len(s.outer_diameters) != n or len(s.inner_diameters) != n:
             raise ConfigError(f"{p}.outer_diameter", f"one diameter per segment ({n}) is expected")
+        # Name the fields as the configuration file writes them: one value for a uniform shaft,
+        # a list (indexed) otherwise.
+        def key(name, values, j):
+            return f"{p}.{name}" if all(v == values[0] for v in values) else f"{p}.{name}[{j}]"
+
         for j, (l, d, di) in enumerate(zip(s.segment_lengths, s.outer_diameters, s.inner_diameters)):
-            _positive(l, f"{p}.length", "a positive length in m")
-            _positive(d, f"{p}.outer_diameter", "a positive diameter in m")
-            _positive(di, f"{p}.inner_diameter", "a diameter >= 0 in m", allow_zero=True)
+            lkey = f"{p}.length" if all(v == l for v in s.segment_lengths) else f"{p}.segment_lengths[{j}]"
+            _positive(l, lkey, "a positive length in m")
+            _positive(d, key("outer_diameter", s.outer_diameters, j), "a positive diameter in m")
+            _positive(di, key("inner_diameter", s.inner_diameters, j), "a diameter >= 0 in m", allow_zero=True)
             if di >= d:
-                raise ConfigError(f"{p}.inner_diameter", f"segment {j + 1}: must be smaller than the outer diameter {d}")
+                raise ConfigError(
+                    key("inner_diameter", s.inner_diameters, j),
+                    f"segment {j + 1}: must be smaller than the outer diameter {d!r} m, got {di!r} m",
+                )
         mat = s.material
         _positive(mat.youngs_modulus, f"{p}.material.youngs_modulus", "a positive modulus in Pa")
         _positive(mat.shear_modulus, f"{p}.material.shear_modulus", "a positive modulus in Pa")
@@ -243,7 +260,11 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
     for i, s in enumerate(sys.shafts):
         first = sys.shaft_first_node[i]
         if not any(first <= b.node < first + s.n_nodes for b in sys.bearings):
-            raise ConfigError(f"shaft[{i}]", f"shaft {s.name!r} (nodes {first}..{first + s.n_nodes - 1}) has no bearing")
+            raise ConfigError(
+                f"shaft[{i}]",
+                f"shaft {s.name!r} has no bearing: expected at least one bearing at one of its nodes "
+                f"{first}..{first + s.n_nodes - 1}",
+            )
 
     d = sys.drive
     check_node(d.input_node, "drive.input_node")
@@ -274,20 +295,26 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
                 "a mesh must join gears on different shafts"
             )
         if not math.isclose(ga.module, gb.module, rel_tol=1e-9):
-            raise ConfigError(p, f"gears {ga.name!r} and {gb.name!r} have different modules")
+            raise ConfigError(p, f"gears {ga.name!r} and {gb.name!r} have different modules; a mesh expects equal modules")
         if not math.isclose(ga.pressure_angle, gb.pressure_angle, rel_tol=1e-9):
-            raise ConfigError(p, f"gears {ga.name!r} and {gb.name!r} have different pressure angles")
-        _positive(m.k_single, f"{p}.stiffness.single", "a positive stiffness in N/m")
-        _positive(m.k_double, f"{p}.stiffness.double", "a positive stiffness in N/m")
+            raise ConfigError(
+                p, f"gears {ga.name!r} and {gb.name!r} have different pressure angles; a mesh expects equal ones"
+            )
+        _positive(m.k_single, f"{p}.k_single", "a positive stiffness in N/m")
+        _positive(m.k_double, f"{p}.k_double", "a positive stiffness in N/m")
         _positive(m.damping_ratio, f"{p}.damping_ratio", "a number >= 0", allow_zero=True)
         _positive(m.backlash, f"{p}.backlash", "a half backlash >= 0 in m", allow_zero=True)
+        _finite(m.gamma0, f"{p}.gamma0", "an angle in rad")
+        _finite(m.mesh_phase, f"{p}.mesh_phase", "a fraction of a mesh cycle")
+        if m.contact_ratio is not None:
+            _finite(m.contact_ratio, f"{p}.contact_ratio", "a number in (1, 2) or None (from the geometry)")
         if m.kinematics not in KINEMATICS:
             raise ConfigError(f"{p}.kinematics", f"unknown kinematics {m.kinematics!r}; expected one of {KINEMATICS}")
     seen_shafts = set()
     for i, m in enumerate(sys.meshes):
         pair = frozenset((sys.shaft_of_node(sys.gear(m.gear_a).node), sys.shaft_of_node(sys.gear(m.gear_b).node)))
         if pair in seen_shafts:
-            raise ConfigError(f"mesh[{i}]", "two meshes join the same pair of shafts")
+            raise ConfigError(f"mesh[{i}]", "two meshes join the same pair of shafts; expected at most one per pair")
         seen_shafts.add(pair)
     if len(sys.meshes) > len(sys.shafts) - 1:
         raise ConfigError("mesh", "the meshes must form a tree over the shafts (closed gear loops are not supported)")
@@ -295,9 +322,11 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
     for i, m in enumerate(sys.meshes):
         eps = sys.mesh_geometry(m).contact_ratio
         if not 1.0 < eps < 2.0:
+            source = "given" if m.contact_ratio is not None else "computed from the gear geometry"
             raise ConfigError(
                 f"mesh[{i}].contact_ratio",
-                f"contact ratio {eps:.4f} is outside (1, 2): the rectangular stiffness model needs one or two pairs",
+                f"contact ratio {eps:.4f} ({source}) is outside (1, 2): the rectangular stiffness model "
+                "expects a value in (1, 2), one or two tooth pairs in contact",
             )
 
     for i, bw in enumerate(sys.bows):
@@ -309,40 +338,59 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         if bw.formulation not in BOW_FORMULATIONS:
             raise ConfigError(f"{p}.formulation", f"unknown formulation {bw.formulation!r}; expected one of {BOW_FORMULATIONS}")
         _positive(bw.magnitude, f"{p}.magnitude", "a bow radius >= 0 in m", allow_zero=True)
+        _finite(bw.phase, f"{p}.phase", "an angle in rad")
+        for j, v in enumerate(bw.values):
+            _finite(v, f"{p}.values[{j}]", "a bow radius in m")
+        for j, v in enumerate(bw.phases):
+            _finite(v, f"{p}.phases[{j}]", "an angle in rad")
         si = sys.shaft_index(bw.shaft)
         shaft = sys.shafts[si]
         first = sys.shaft_first_node[si]
         dmin = min(shaft.outer_diameters)
         if bw.magnitude > dmin / 10:
             raise ConfigError(
-                f"{p}.magnitude", f"bow {bw.magnitude:.4g} m exceeds a tenth of the shaft diameter ({dmin / 10:.4g} m)"
+                f"{p}.magnitude",
+                f"bow {bw.magnitude:.4g} m exceeds a tenth of the shaft diameter: expected at most {dmin / 10:.4g} m",
             )
         if bw.shape == "kink":
             if bw.node is None:
                 raise ConfigError(f"{p}.node", "a 'kink' bow needs the node it sits at")
             check_node(bw.node, f"{p}.node")
             if not first <= bw.node < first + shaft.n_nodes:
-                raise ConfigError(f"{p}.node", f"node {bw.node} is not on shaft {bw.shaft!r} ({first}..{first + shaft.n_nodes - 1})")
+                raise ConfigError(
+                    f"{p}.node",
+                    f"node {bw.node} is not on shaft {bw.shaft!r}: expected a node in {first}..{first + shaft.n_nodes - 1}",
+                )
         if bw.shape == "custom":
             if len(bw.values) != shaft.n_nodes:
-                raise ConfigError(f"{p}.values", f"a 'custom' bow needs one value per node ({shaft.n_nodes})")
+                raise ConfigError(
+                    f"{p}.values", f"a 'custom' bow expects one value per node ({shaft.n_nodes}), got {len(bw.values)}"
+                )
             if bw.phases and len(bw.phases) != shaft.n_nodes:
                 raise ConfigError(f"{p}.phases", f"one phase per node ({shaft.n_nodes}) is expected")
             if max(abs(v) for v in bw.values) > dmin / 10:
-                raise ConfigError(f"{p}.values", f"bow exceeds a tenth of the shaft diameter ({dmin / 10:.4g} m)")
+                raise ConfigError(
+                    f"{p}.values", f"bow exceeds a tenth of the shaft diameter: expected |values| <= {dmin / 10:.4g} m"
+                )
         if bw.shape in ("single-bend", "double-bend"):
             brg = sorted(b.node for b in sys.bearings if first <= b.node < first + shaft.n_nodes)
             if len(brg) < 2:
-                raise ConfigError(f"{p}.shape", f"shape {bw.shape!r} is defined between two bearings; shaft {bw.shaft!r} has {len(brg)}")
+                raise ConfigError(
+                    f"{p}.shape",
+                    f"shape {bw.shape!r} is defined between two bearings; expected at least two on shaft "
+                    f"{bw.shaft!r}, which has {len(brg)}",
+                )
     if len({bw.shaft for bw in sys.bows}) != len(sys.bows):
-        raise ConfigError("bow", "at most one bow per shaft")
+        raise ConfigError("bow", "expected at most one bow per shaft")
     for i, e in enumerate(sys.eccentricities):
         check_node(e.node, f"eccentricity[{i}].node")
         _positive(e.value, f"eccentricity[{i}].value", "an offset >= 0 in m", allow_zero=True)
+        _finite(e.phase, f"eccentricity[{i}].phase", "an angle in rad")
         dmin = min(sys.shafts[sys.shaft_of_node(e.node)].outer_diameters)
         if e.value > dmin / 10:
             raise ConfigError(
-                f"eccentricity[{i}].value", f"eccentricity {e.value:.4g} m exceeds a tenth of the shaft diameter ({dmin / 10:.4g} m)"
+                f"eccentricity[{i}].value",
+                f"eccentricity {e.value:.4g} m exceeds a tenth of the shaft diameter: expected at most {dmin / 10:.4g} m",
             )
 
 

@@ -1,0 +1,270 @@
+"""The ``gearrotor`` command line: a thin layer over the Python API.
+
+Commands: ``paper`` (the paper's study, :func:`gearrotor.studies.run_paper_study`),
+``simulate`` (one TOML configuration), ``config`` (a preset as commented TOML) and ``info``
+(the metrics of a saved result). Errors of the input end with one line ``error: <message>``
+on stderr: exit code 2 for bad input (:class:`~gearrotor.ConfigError` and usage errors), 1
+when a simulation fails (:class:`~gearrotor.SimulationError`) or a file cannot be written.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import click
+
+from . import __version__
+from .errors import ConfigError, SimulationError
+from .model.elements import KINEMATICS
+from .model.presets import PAPER_CASES, PRESETS
+
+_KINEMATICS_HELP = "Mesh kinematics: involute (exact, the default), paper (the seed's equations as printed) or linear."
+
+
+class _Failure(click.ClickException):
+    """An error of gearrotor reported as one line."""
+
+    def __init__(self, message: str, exit_code: int):
+        super().__init__(" ".join(message.split()))
+        self.exit_code = exit_code
+
+
+class _Group(click.Group):
+    """A group that turns gearrotor's errors, and click's usage errors, into one ``error:`` line."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except ConfigError as exc:
+            raise _Failure(str(exc), 2) from None
+        except SimulationError as exc:
+            raise _Failure(str(exc), 1) from None
+        except OSError as exc:
+            where = f"{exc.filename}: " if exc.filename else ""
+            raise _Failure(f"{where}{exc.strerror or exc}", 1) from None
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        try:
+            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.exceptions.NoArgsIsHelpError as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        except click.ClickException as exc:
+            message = " ".join(exc.format_message().split())
+            ctx = getattr(exc, "ctx", None)
+            if isinstance(exc, click.UsageError) and ctx is not None:
+                message += f" (see '{ctx.command_path} --help')"
+            click.echo(f"error: {message}", err=True)
+            sys.exit(exc.exit_code)
+        except click.Abort:
+            click.echo("error: interrupted", err=True)
+            sys.exit(130)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+class _Time(click.ParamType):
+    """A time: a number in s, or a string with a unit such as ``"5 us"``."""
+
+    name = "SECONDS"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return float(value)
+        try:
+            return float(value)
+        except ValueError:
+            pass
+        from .units import to_si
+
+        try:
+            return to_si(str(value), "time", f"--{param.name.replace('_', '-')}" if param else "time")
+        except ConfigError as exc:
+            self.fail(exc.message, param, ctx)
+
+
+TIME = _Time()
+
+
+def _time_options(duration=None, transient=None, sample_dt=None, note=""):
+    """The options --duration, --transient and --sample-dt; a default ``None`` is left to the command."""
+
+    def deco(f):
+        for name, default, what in reversed((
+            ("--duration", duration, "Recorded steady-state time"),
+            ("--transient", transient, "Time simulated and discarded before recording"),
+            ("--sample-dt", sample_dt, "Output interval"),
+        )):  # fmt: skip
+            f = click.option(name, type=TIME, default=default, show_default=default is not None,
+                             help=f"{what} (s, or with a unit, e.g. '5 us').{note}")(f)  # fmt: skip
+        return f
+
+    return deco
+
+
+def _progress_option(f):
+    return click.option("--no-progress", "no_progress", is_flag=True, help="Do not show progress bars.")(f)
+
+
+def _out_option(help_text: str):
+    return click.option("--out", "-o", "out", required=True, type=click.Path(file_okay=False, path_type=Path),
+                        metavar="DIR", help=help_text)  # fmt: skip
+
+
+def _ready_out(out: Path) -> Path:
+    """Create the output folder (before anything runs), so that an unwritable place fails at once."""
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def _load_config(path: Path):
+    from .config import load
+
+    try:
+        return load(path)
+    except ConfigError as exc:
+        if exc.field == str(path):
+            raise
+        raise ConfigError(f"{path}: {exc.field}", exc.message) from None
+
+
+def _load_result(path: Path):
+    from .results import Result
+
+    if not path.is_file():
+        raise ConfigError(str(path), "no such result file")
+    try:
+        result = Result.load(path)
+        summary = result.summary()
+    except (OSError, ValueError, KeyError) as exc:
+        raise ConfigError(str(path), f"not a gearrotor result file ({exc})") from None
+    return result, summary
+
+
+def _describe(result, path: Path | None = None) -> str:
+    ds = result.ds
+    t = result.time
+    head = f"{path}: " if path else ""
+    return (f"{head}{ds.attrs.get('title', 'gearrotor result')}; {len(t)} samples, t = {t[0]:.6g} .. {t[-1]:.6g} s; "
+            f"kinematics {ds.attrs.get('kinematics', '?')}; solver {ds.attrs.get('solver', '?')}; "
+            f"gearrotor {ds.attrs.get('gearrotor_version', '?')}")  # fmt: skip
+
+
+# ---------------------------------------------------------------------- commands
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, "--version", "-V", prog_name="gearrotor", message="%(prog)s %(version)s")
+def main():
+    """Nonlinear dynamics of a spur-gear rotor system with shaft bow.
+
+    Numbers are SI (m, s, N, rad); times may also carry a unit ('5 us'). Lengths are printed
+    in µm. Errors end with one line 'error: ...' (exit code 2 for bad input, 1 for a failed run).
+    """
+
+
+@main.command()
+@_out_option("Folder for the results, summary.csv and the figures (created if missing).")
+@click.option("--kinematics", type=click.Choice(KINEMATICS), default="involute", show_default=True, help=_KINEMATICS_HELP)
+@_time_options(duration=0.36, transient=0.2, sample_dt=5e-6)
+@click.option("--case", "cases", multiple=True, type=click.Choice(list(PAPER_CASES)),
+              help="Run only this case (repeatable); default all five. A figure needs all the cases it shows.")  # fmt: skip
+@_progress_option
+def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
+    """Run the paper's five bow cases and write their results, summary.csv and figures.
+
+    Writes <case>.nc for healthy, pinion-0.01mm, pinion-0.03mm, pinion-0.05mm and
+    both-0.01mm, summary.csv (one row per case, SI units in the column names) and the PNG
+    figures fig3-fig5 with their spectra, each file as soon as its cases are done.
+    """
+    import matplotlib
+
+    from .studies.paper import run_paper_study
+    from .studies.tables import format_table
+
+    matplotlib.use("Agg")
+
+    def done(case, result, seconds):
+        click.echo(f"{case}: done in {seconds:.1f} s", err=True)
+
+    t0 = time.perf_counter()  # run_paper_study checks all its input before it simulates anything
+    table = run_paper_study(out, kinematics=kinematics, duration=duration, transient=transient, sample_dt=sample_dt,
+                            progress=not no_progress, cases=list(cases) or None, on_case=done)  # fmt: skip
+    wall = time.perf_counter() - t0
+    click.echo(f"paper study, kinematics {kinematics}: {len(table)} cases, {duration:g} s recorded after {transient:g} s")
+    click.echo(format_table(table))
+    click.echo(f"wrote {out}/ in {wall:.1f} s wall time")
+
+
+@main.command()
+@click.argument("config_file", metavar="CONFIG.toml", type=click.Path(path_type=Path))
+@_out_option("Folder for result.nc (created if missing; an existing result.nc is replaced only on success).")
+@_time_options(note=" Default: the configuration's.")
+@_progress_option
+def simulate(config_file, out, duration, transient, sample_dt, no_progress):
+    """Simulate the system of CONFIG.toml and write DIR/result.nc.
+
+    CONFIG.toml is a configuration as written by 'gearrotor config'. The options override its
+    [simulation] table. Prints the summary metrics (lengths in µm).
+    """
+    from .simulation import simulate as run
+    from .studies.tables import format_summary
+
+    system, options = _load_config(config_file)
+    overrides = {k: v for k, v in (("duration", duration), ("transient", transient), ("sample_dt", sample_dt)) if v is not None}
+    options = replace(options, **overrides)  # validated here, before anything runs
+    _ready_out(out)
+    t0 = time.perf_counter()
+    result = run(system, options, progress=not no_progress)
+    path = result.save(out / "result.nc")
+    wall = time.perf_counter() - t0
+    click.echo(_describe(result, path))
+    click.echo(format_summary(result.summary()))
+    click.echo(f"wrote {path} in {wall:.1f} s wall time")
+
+
+@main.command()
+@click.argument("preset", metavar="PRESET")
+@click.option("--kinematics", type=click.Choice(KINEMATICS), default="involute", show_default=True, help=_KINEMATICS_HELP)
+@click.option("--case", type=click.Choice(list(PAPER_CASES)), default=None,
+              help="One of the paper study's bow cases (preset paper); default healthy.")  # fmt: skip
+@_time_options(note=" Default: transient 0.2 s, duration 0.36 s, sample_dt 5 us.")
+def config(preset, kinematics, case, duration, transient, sample_dt):
+    """Print the preset PRESET as commented TOML (e.g. 'gearrotor config paper > my.toml').
+
+    The output is accepted unchanged by 'gearrotor simulate'. The time options set its
+    [simulation] table.
+    """
+    from .config import dumps
+    from .model.presets import preset as make_preset
+    from .simulation import SimulationOptions
+
+    if preset not in PRESETS:
+        make_preset(preset)  # raises the ConfigError naming the known presets
+    kwargs = {"kinematics": kinematics}
+    if case is not None:
+        if preset != "paper":
+            raise ConfigError("--case", "is defined for the preset 'paper' only")
+        kwargs["bow"] = PAPER_CASES[case]
+    system = make_preset(preset, **kwargs).validate()
+    times = {k: v for k, v in (("duration", duration), ("transient", transient), ("sample_dt", sample_dt)) if v is not None}
+    options = SimulationOptions(**times)
+    command = " ".join(["gearrotor config", preset, f"--kinematics {kinematics}"] + ([f"--case {case}"] if case else []))
+    click.echo(dumps(system, options, header=f"preset '{preset}', written by gearrotor {__version__}: {command}"), nl=False)
+
+
+@main.command()
+@click.argument("result_file", metavar="RESULT.nc", type=click.Path(path_type=Path))
+def info(result_file):
+    """Print the summary metrics of a saved result (lengths in µm)."""
+    from .studies.tables import format_summary
+
+    result, summary = _load_result(result_file)
+    click.echo(_describe(result, result_file))
+    click.echo(format_summary(summary))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
