@@ -20,6 +20,9 @@ from . import __version__
 from .errors import ConfigError, SimulationError
 from .model.elements import KINEMATICS
 from .model.presets import PAPER_CASES, PRESETS
+from .simulation import SimulationOptions
+
+_DEFAULT = SimulationOptions()
 
 _KINEMATICS_HELP = "Mesh kinematics: involute (exact, the default), paper (the seed's equations as printed) or linear."
 
@@ -106,6 +109,11 @@ def _time_options(duration=None, transient=None, sample_dt=None, note=""):
     return deco
 
 
+def _kinematics_option(f):
+    return click.option("--kinematics", type=click.Choice(KINEMATICS), default="involute", show_default=True,
+                        help=_KINEMATICS_HELP)(f)  # fmt: skip
+
+
 def _progress_option(f):
     return click.option("--no-progress", "no_progress", is_flag=True, help="Do not show progress bars.")(f)
 
@@ -165,12 +173,12 @@ def main():
     """
 
 
-@main.command()
+@main.command(short_help="Run the paper's study: five bow cases, summary.csv and figures.")
 @_out_option("Folder for the results, summary.csv and the figures (created if missing).")
-@click.option("--kinematics", type=click.Choice(KINEMATICS), default="involute", show_default=True, help=_KINEMATICS_HELP)
-@_time_options(duration=0.36, transient=0.2, sample_dt=5e-6)
+@_kinematics_option
+@_time_options(_DEFAULT.duration, _DEFAULT.transient, _DEFAULT.sample_dt)
 @click.option("--case", "cases", multiple=True, type=click.Choice(list(PAPER_CASES)),
-              help="Run only this case (repeatable); default all five. A figure needs all the cases it shows.")  # fmt: skip
+              help="Run only this case (repeatable); default all five. A figure is drawn when all its cases ran.")  # fmt: skip
 @_progress_option
 def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
     """Run the paper's five bow cases and write their results, summary.csv and figures.
@@ -193,7 +201,8 @@ def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
     table = run_paper_study(out, kinematics=kinematics, duration=duration, transient=transient, sample_dt=sample_dt,
                             progress=not no_progress, cases=list(cases) or None, on_case=done)  # fmt: skip
     wall = time.perf_counter() - t0
-    click.echo(f"paper study, kinematics {kinematics}: {len(table)} cases, {duration:g} s recorded after {transient:g} s")
+    click.echo(f"paper study ({kinematics} kinematics), cases: {len(table)}, "
+               f"recorded {duration:g} s after {transient:g} s")  # fmt: skip
     click.echo(format_table(table))
     click.echo(f"wrote {out}/ in {wall:.1f} s wall time")
 
@@ -213,7 +222,8 @@ def simulate(config_file, out, duration, transient, sample_dt, no_progress):
     from .studies.tables import format_summary
 
     system, options = _load_config(config_file)
-    overrides = {k: v for k, v in (("duration", duration), ("transient", transient), ("sample_dt", sample_dt)) if v is not None}
+    times = {"duration": duration, "transient": transient, "sample_dt": sample_dt}
+    overrides = {k: v for k, v in times.items() if v is not None}
     options = replace(options, **overrides)  # validated here, before anything runs
     _ready_out(out)
     t0 = time.perf_counter()
@@ -225,12 +235,12 @@ def simulate(config_file, out, duration, transient, sample_dt, no_progress):
     click.echo(f"wrote {path} in {wall:.1f} s wall time")
 
 
-@main.command()
+@main.command(short_help="Print a preset as commented TOML.")
 @click.argument("preset", metavar="PRESET")
-@click.option("--kinematics", type=click.Choice(KINEMATICS), default="involute", show_default=True, help=_KINEMATICS_HELP)
+@_kinematics_option
 @click.option("--case", type=click.Choice(list(PAPER_CASES)), default=None,
               help="One of the paper study's bow cases (preset paper); default healthy.")  # fmt: skip
-@_time_options(note=" Default: transient 0.2 s, duration 0.36 s, sample_dt 5 us.")
+@_time_options(_DEFAULT.duration, _DEFAULT.transient, _DEFAULT.sample_dt)
 def config(preset, kinematics, case, duration, transient, sample_dt):
     """Print the preset PRESET as commented TOML (e.g. 'gearrotor config paper > my.toml').
 
@@ -239,7 +249,6 @@ def config(preset, kinematics, case, duration, transient, sample_dt):
     """
     from .config import dumps
     from .model.presets import preset as make_preset
-    from .simulation import SimulationOptions
 
     if preset not in PRESETS:
         make_preset(preset)  # raises the ConfigError naming the known presets
@@ -249,10 +258,10 @@ def config(preset, kinematics, case, duration, transient, sample_dt):
             raise ConfigError("--case", "is defined for the preset 'paper' only")
         kwargs["bow"] = PAPER_CASES[case]
     system = make_preset(preset, **kwargs).validate()
-    times = {k: v for k, v in (("duration", duration), ("transient", transient), ("sample_dt", sample_dt)) if v is not None}
-    options = SimulationOptions(**times)
+    options = SimulationOptions(transient=transient, duration=duration, sample_dt=sample_dt)
     command = " ".join(["gearrotor config", preset, f"--kinematics {kinematics}"] + ([f"--case {case}"] if case else []))
-    click.echo(dumps(system, options, header=f"preset '{preset}', written by gearrotor {__version__}: {command}"), nl=False)
+    header = f"preset '{preset}', written by gearrotor {__version__}: {command}"
+    click.echo(dumps(system, options, header=header), nl=False)
 
 
 @main.command()

@@ -66,24 +66,31 @@ def to_si(value: Any, dimension: str, field: str) -> float:
         deg/s are rotation speeds and hertz-type units count cycles (``"1 Hz"`` is 2 pi rad/s);
         for a frequency, ``"60 rpm"`` is 1 Hz.
     """
+    what = f"a number or a string with a unit of {dimension.replace('_', ' ')}"
     if isinstance(value, bool):
-        raise ConfigError(field, f"expected a number or a string with a unit of {dimension}, got {value!r}")
+        raise ConfigError(field, f"expected {what}, got {value!r}")
     if isinstance(value, (int, float)):
         out = float(value)
     elif isinstance(value, str):
         out = _parse(value, dimension, field)
     else:
         raise ConfigError(
-            field, f"expected a number or a string with a unit of {dimension}, got {type(value).__name__} {value!r}"
+            field, f"expected {what}, got {type(value).__name__} {value!r}"
         )
     if not math.isfinite(out):
         raise ConfigError(field, f"expected a finite number, got {value!r}")
     return out
 
 
-def _expected(dimension: str) -> str:
+def _article(dimension: str) -> str:
+    name = dimension.replace("_", " ")
+    return f"{'an' if name[0] in 'aeiou' else 'a'} {name}"
+
+
+def describe(dimension: str) -> str:
+    """What a value of ``dimension`` must be, for error messages: 'a length (a number in m, ...)'."""
     target = SI_UNITS[dimension]
-    return f"a {dimension.replace('_', ' ')} (a number in {target or '1'}, or a string with a unit)"
+    return f"{_article(dimension)} (a number in {target or '1'}, or a string with a unit)"
 
 
 def _parse(text: str, dimension: str, field: str) -> float:
@@ -94,7 +101,9 @@ def _parse(text: str, dimension: str, field: str) -> float:
     try:
         q = ureg.Quantity(text.strip())
     except Exception as exc:  # pint raises several types for malformed strings
-        raise ConfigError(field, f"cannot read {text!r} as a quantity ({exc}); expected {_expected(dimension)}") from None
+        raise ConfigError(
+            field, f"cannot read {text!r} as a quantity ({exc}); expected {describe(dimension)}"
+        ) from None
     if not isinstance(q, pint.Quantity):  # pragma: no cover - older pint returned plain numbers
         q = ureg.Quantity(float(q))
     try:
@@ -112,8 +121,10 @@ def _parse(text: str, dimension: str, field: str) -> float:
     except pint.DimensionalityError:
         if q.dimensionless and target and dimension != "angle":
             raise ConfigError(
-                field, f"{text!r} has no unit: expected a {dimension.replace('_', ' ')}, a number in {target} or a string with a unit"
+                field,
+                f"{text!r} has no unit: expected {_article(dimension)}, "
+                f"a number in {target} or a string with a unit",
             ) from None
         raise ConfigError(
-            field, f"{text!r} has the wrong unit ({q.units:~}): expected {_expected(dimension)}"
+            field, f"{text!r} has the wrong unit ({q.units:~}): expected {describe(dimension)}"
         ) from None

@@ -74,3 +74,10 @@ def test_double_bending_is_more_complex(paper_results):
 
 def test_cases_are_the_papers():
     assert list(PAPER_CASES) == ["healthy", "pinion-0.01mm", "pinion-0.03mm", "pinion-0.05mm", "both-0.01mm"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", list(PAPER_CASES))
+def test_recorded_window_is_steady(paper_results, case):
+    """MODEL.md section 8: after the 0.2 s transient, both hunting periods of the window agree."""
+    assert paper_results(case, "involute").is_steady(n_windows=2, tolerance=2e-3)

@@ -32,7 +32,8 @@ from ..model.elements import (
 from ..model.system import System
 from ..simulation import SimulationOptions
 from ..solvers.base import SOLVERS, SolverOptions, substeps
-from ..units import SI_UNITS, to_si
+from ..units import describe as _expected
+from ..units import to_si
 
 _REQUIRED = object()
 
@@ -115,13 +116,9 @@ class _Table:
             keys = ", ".join(sorted(self.data))
             where = f"in [{self.path}]" if self.path else "at the top level"
             raise ConfigError(
-                self.field(sorted(self.data)[0]), f"unknown key(s) {keys} {where}; expected keys: {', '.join(self.known)}"
+                self.field(sorted(self.data)[0]),
+                f"unknown key(s) {keys} {where}; expected keys: {', '.join(self.known)}",
             )
-
-
-def _expected(dimension: str) -> str:
-    unit = SI_UNITS[dimension]
-    return f"a {dimension.replace('_', ' ')} (a number in {unit or '1'}, or a string with a unit)"
 
 
 def _shaft(t: _Table) -> Shaft:
@@ -130,7 +127,9 @@ def _shaft(t: _Table) -> Shaft:
     if "segment_lengths" in t.data:
         lengths_raw = t.raw("segment_lengths")
         if not isinstance(lengths_raw, list) or not lengths_raw:
-            raise ConfigError(t.field("segment_lengths"), f"expected a non-empty list of lengths in m, got {lengths_raw!r}")
+            raise ConfigError(
+                t.field("segment_lengths"), f"expected a non-empty list of lengths in m, got {lengths_raw!r}"
+            )
         if "nodes" in t.data or "length" in t.data:
             raise ConfigError(t.field("segment_lengths"), "give either segment_lengths or nodes and length, not both")
         lengths = tuple(to_si(x, "length", f"{t.field('segment_lengths')}[{i}]") for i, x in enumerate(lengths_raw))
@@ -139,7 +138,9 @@ def _shaft(t: _Table) -> Shaft:
                 raise ConfigError(f"{t.field('segment_lengths')}[{i}]", f"must be a positive length in m, got {x!r}")
     else:
         if "nodes" not in t.data:
-            raise ConfigError(t.field("nodes"), "is missing: expected nodes (an integer >= 2) and length, or segment_lengths")
+            raise ConfigError(
+                t.field("nodes"), "is missing: expected nodes (an integer >= 2) and length, or segment_lengths"
+            )
         n = t.integer("nodes")
         if n < 2:
             raise ConfigError(t.field("nodes"), f"a shaft needs at least 2 nodes, got {n!r}")

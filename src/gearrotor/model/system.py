@@ -295,7 +295,9 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
                 "a mesh must join gears on different shafts"
             )
         if not math.isclose(ga.module, gb.module, rel_tol=1e-9):
-            raise ConfigError(p, f"gears {ga.name!r} and {gb.name!r} have different modules; a mesh expects equal modules")
+            raise ConfigError(
+                p, f"gears {ga.name!r} and {gb.name!r} have different modules; a mesh expects equal modules"
+            )
         if not math.isclose(ga.pressure_angle, gb.pressure_angle, rel_tol=1e-9):
             raise ConfigError(
                 p, f"gears {ga.name!r} and {gb.name!r} have different pressure angles; a mesh expects equal ones"
@@ -359,7 +361,8 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
             if not first <= bw.node < first + shaft.n_nodes:
                 raise ConfigError(
                     f"{p}.node",
-                    f"node {bw.node} is not on shaft {bw.shaft!r}: expected a node in {first}..{first + shaft.n_nodes - 1}",
+                    f"node {bw.node} is not on shaft {bw.shaft!r}: "
+                    f"expected a node in {first}..{first + shaft.n_nodes - 1}",
                 )
         if bw.shape == "custom":
             if len(bw.values) != shaft.n_nodes:
@@ -390,7 +393,8 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         if e.value > dmin / 10:
             raise ConfigError(
                 f"eccentricity[{i}].value",
-                f"eccentricity {e.value:.4g} m exceeds a tenth of the shaft diameter: expected at most {dmin / 10:.4g} m",
+                f"eccentricity {e.value:.4g} m exceeds a tenth of the shaft diameter: "
+                f"expected at most {dmin / 10:.4g} m",
             )
 
 

@@ -95,7 +95,7 @@ def double_bending(results: Mapping[str, "Result"]) -> "Figure":
     n = SHORT_WINDOW_MESH_PERIODS
     n_hunt = round(p["hunting"] / p["mesh"])
     return dte_windows(results, [(f"{n} mesh periods", n * p["mesh"]),
-                                 (f"one hunting period ({n_hunt} mesh periods)", p["hunting"])],
+                                 (f"one hunting period = {n_hunt} mesh periods", p["hunting"])],
                        "DTE: both shafts bent")  # fmt: skip
 
 

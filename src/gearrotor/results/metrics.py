@@ -86,3 +86,23 @@ def summary(ds: xr.Dataset, mesh: int = 0) -> dict[str, float]:
         "speed_offset_a": wa - float(ds["nominal_speed"].sel(node=na)),
     }
     return out
+
+
+def window_statistics(ds: xr.Dataset, n_windows: int = 2, mesh: int = 0) -> list[dict[str, float]]:
+    """Mean, RMS and peak-to-peak of delta in ``n_windows`` successive equal windows (m).
+
+    A steady response gives the same statistics in every window (MODEL.md section 8), if each
+    window holds a whole number of the response's periods.
+    """
+    d = ds["dte"].isel(mesh=mesh).values
+    n = len(d) // n_windows
+    return [
+        {"dte_mean": float(np.mean(w)), "dte_rms": float(np.std(w)), "dte_p2p": float(np.ptp(w))}
+        for w in (d[k * n : (k + 1) * n] for k in range(n_windows))
+    ]
+
+
+def is_steady(ds: xr.Dataset, n_windows: int = 2, tolerance: float = 5e-3, mesh: int = 0) -> bool:
+    """True if the DTE RMS of successive windows agrees within ``tolerance`` (relative)."""
+    rms = [w["dte_rms"] for w in window_statistics(ds, n_windows, mesh)]
+    return (max(rms) - min(rms)) <= tolerance * max(rms)

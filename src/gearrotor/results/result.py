@@ -21,7 +21,7 @@ import xarray as xr
 
 from ..mesh import kinematics as mk
 from .io import atomic_path
-from .metrics import METRICS, summary
+from .metrics import METRICS, is_steady, summary
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -136,6 +136,10 @@ class Result:
     def summary(self, mesh: int = 0) -> dict[str, float]:
         """Summary metrics of mesh ``mesh`` (SI; see :data:`gearrotor.results.metrics.METRICS`)."""
         return summary(self.ds, mesh)
+
+    def is_steady(self, n_windows: int = 2, tolerance: float = 5e-3, mesh: int = 0) -> bool:
+        """True if successive windows have the same DTE RMS (see :func:`~gearrotor.results.metrics.is_steady`)."""
+        return is_steady(self.ds, n_windows, tolerance, mesh)
 
     def to_dataframe(self, variables: tuple[str, ...] = ("dte", "te", "backlash", "mesh_force", "contact"), mesh: int = 0) -> "pd.DataFrame":
         """Time histories of the mesh variables of mesh ``mesh`` as a pandas DataFrame (SI)."""

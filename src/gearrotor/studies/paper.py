@@ -49,7 +49,8 @@ class StudyFigure:
 #: The figures of the study, in the manner of the paper's Figs. 3-5 and their spectra.
 FIGURES: tuple[StudyFigure, ...] = (
     StudyFigure("fig3_healthy_vs_bent.png", ("healthy", "pinion-0.01mm"), "healthy_vs_bent"),
-    StudyFigure("fig3_spectrum.png", ("healthy", "pinion-0.01mm"), "spectra", "DTE spectra: healthy and bent pinion shaft"),
+    StudyFigure("fig3_spectrum.png", ("healthy", "pinion-0.01mm"), "spectra",
+                "DTE spectra: healthy and bent pinion shaft"),  # fmt: skip
     StudyFigure("fig4_bow_sizes.png", ("pinion-0.01mm", "pinion-0.03mm", "pinion-0.05mm"), "bow_sizes"),
     StudyFigure("fig4_spectrum.png", ("pinion-0.01mm", "pinion-0.03mm", "pinion-0.05mm"), "spectra",
                 "DTE spectra: size of the pinion-shaft bow"),  # fmt: skip

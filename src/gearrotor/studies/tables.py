@@ -16,7 +16,7 @@ import pandas as pd
 from ..results.metrics import METRICS
 
 #: Display unit and factor for each SI unit shown to people (lengths in µm).
-DISPLAY_UNITS: dict[str, tuple[str, float]] = {"m": ("µm", 1e6)}
+DISPLAY_UNITS: dict[str, tuple[str, float]] = {"m": ("µm", 1e6), "1": ("-", 1.0)}
 
 #: The columns of the printed paper-study table (all lengths, shown in µm), with short headers
 #: as in REFERENCE.md.
@@ -61,7 +61,9 @@ def to_display(value: float, unit: str) -> tuple[float, str]:
     return value * factor, shown
 
 
-def format_table(table: pd.DataFrame, columns: Mapping[str, str] | Sequence[str] = PAPER_COLUMNS, digits: int = 4) -> str:
+def format_table(
+    table: pd.DataFrame, columns: Mapping[str, str] | Sequence[str] = PAPER_COLUMNS, digits: int = 4
+) -> str:
     """Render selected columns of a :func:`summary_table` as text, lengths in µm.
 
     ``columns`` maps metric names to headers (or lists metric names, used as headers).
