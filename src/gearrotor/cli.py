@@ -178,7 +178,7 @@ def main():
 @_kinematics_option
 @_time_options(_DEFAULT.duration, _DEFAULT.transient, _DEFAULT.sample_dt)
 @click.option("--case", "cases", multiple=True, type=click.Choice(list(PAPER_CASES)),
-              help="Run only this case (repeatable); default all five. A figure is drawn when all its cases ran.")  # fmt: skip
+              help="Run only this case (repeatable; default all five). A figure needs all its cases.")  # fmt: skip
 @_progress_option
 def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
     """Run the paper's five bow cases and write their results, summary.csv and figures.
@@ -259,7 +259,7 @@ def config(preset, kinematics, case, duration, transient, sample_dt):
         kwargs["bow"] = PAPER_CASES[case]
     system = make_preset(preset, **kwargs).validate()
     options = SimulationOptions(transient=transient, duration=duration, sample_dt=sample_dt)
-    command = " ".join(["gearrotor config", preset, f"--kinematics {kinematics}"] + ([f"--case {case}"] if case else []))
+    command = f"gearrotor config {preset} --kinematics {kinematics}" + (f" --case {case}" if case else "")
     header = f"preset '{preset}', written by gearrotor {__version__}: {command}"
     click.echo(dumps(system, options, header=header), nl=False)
 

@@ -13,7 +13,7 @@ from typing import Callable
 import numpy as np
 
 from .dynamics.assembly import Assembly, assemble
-from .dynamics.linear import natural_frequencies, static_equilibrium
+from .dynamics.linear import largest_rate, natural_frequencies, static_equilibrium
 from .errors import ConfigError, SimulationError
 from .mesh.kinematics import N_MO
 from .model.system import System
@@ -94,6 +94,7 @@ class Simulation:
         self.assembly: Assembly = assemble(system)
         self._q0: np.ndarray | None = None
         self._frequencies: np.ndarray | None = None
+        self._rate: float | None = None
 
     # ------------------------------------------------------------------ set-up
     @property
@@ -111,13 +112,20 @@ class Simulation:
         return self._frequencies
 
     @property
+    def largest_rate(self) -> float:
+        """Largest |eigenvalue| of the linearised healthy system (1/s); sets the default step."""
+        if self._rate is None:
+            self._rate = largest_rate(self.assembly, self.equilibrium)
+        return self._rate
+
+    @property
     def dt(self) -> float:
         """The fixed time step used by ``rk4`` (s)."""
         if self.options.solver.dt is not None:
             substeps(self.options.solver.dt, self.options.sample_dt)
             return self.options.solver.dt
         fm = max((self.system.mesh_geometry(m).mesh_frequency for m in self.system.meshes), default=0.0)
-        return default_time_step(float(self.natural_frequencies[-1]), fm, self.options.sample_dt)
+        return default_time_step(self.largest_rate / (2 * math.pi), fm, self.options.sample_dt)
 
     def initial_state(self) -> np.ndarray:
         """State [q, qd] at t = 0: the healthy static equilibrium, zero vibration velocity."""
@@ -196,12 +204,12 @@ class Simulation:
     def _divergence_message(self, t_fail: float, dt: float | None) -> str:
         where = f"the run diverged at t = {t_fail:.6g} s (NaN or a displacement beyond a tenth of the shaft diameter)"
         if dt is not None:
-            f_max = float(self.natural_frequencies[-1])
-            stab = 2.78 / (2 * math.pi * f_max) if f_max > 0 else math.inf
+            rate = self.largest_rate
+            stab = 2.78 / rate if rate > 0 else math.inf
             if dt > 0.8 * stab:
-                return (f"{where}: the time step dt = {dt:.3g} s is too large for the highest natural frequency "
-                        f"{f_max:.4g} Hz (RK4 is stable up to about {stab:.3g} s); leave simulation.dt at 'auto' "
-                        "or reduce it")  # fmt: skip
+                return (f"{where}: the time step dt = {dt:.3g} s is too large for the fastest mode of the system "
+                        f"({rate / (2 * math.pi):.4g} Hz; RK4 is stable up to about {stab:.3g} s); leave "
+                        "simulation.dt at 'auto' or reduce it")  # fmt: skip
         return (f"{where}: the configuration is probably unstable (check the bearing support, the torques, the "
                 "damping and the mesh parameters), or the time step is too large (try simulation.dt smaller, or "
                 "solver = 'dopri5')")  # fmt: skip

@@ -201,3 +201,16 @@ def test_failed_simulate_keeps_the_old_result(config_file, tmp_path):
     assert "diverged" in res.stderr
     assert (out / "result.nc").read_bytes() == before
     assert sorted(p.name for p in out.iterdir()) == ["result.nc"]
+
+
+def test_interrupted_study_leaves_complete_files_only(tmp_path):
+    from gearrotor.studies import run_paper_study
+
+    def stop(case, result, seconds):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_paper_study(tmp_path, duration=0.002, transient=0.001, on_case=stop)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["healthy.nc", "summary.csv"]
+    assert len(pd.read_csv(tmp_path / "summary.csv", index_col="case")) == 1
+    assert len(gr.load(tmp_path / "healthy.nc").time) == 400

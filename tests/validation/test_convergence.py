@@ -9,12 +9,14 @@ from gearrotor.solvers.convergence import convergence_check
 
 
 @pytest.mark.slow
-def test_default_step_is_converged_for_the_largest_bow():
+@pytest.mark.parametrize("bow", [{}, {"pinion_shaft": 0.05e-3}], ids=["healthy", "pinion-0.05mm"])
+def test_default_step_is_converged(bow):
     opts = gr.SimulationOptions(transient=0.1, duration=0.12)
-    rep = convergence_check(gr.presets.paper(bow={"pinion_shaft": 0.05e-3}), opts)
+    rep = convergence_check(gr.presets.paper(bow=bow), opts)
     assert rep.dt == pytest.approx(1.25e-6)
     assert rep.converged(2e-3)
     assert rep.relative_change["dte_p2p"] < 1e-2
+    assert rep.relative_change["dte_amp_fm"] < 1e-3
 
 
 @pytest.mark.slow

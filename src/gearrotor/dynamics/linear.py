@@ -122,3 +122,25 @@ def natural_frequencies(asm: Assembly, q0: np.ndarray | None = None) -> np.ndarr
     lam = scipy.linalg.eigvals(K[np.ix_(keep, keep)], M[np.ix_(keep, keep)])
     lam = np.sort(np.real(lam))
     return np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi)
+
+
+def largest_rate(asm: Assembly, q0: np.ndarray | None = None) -> float:
+    """Largest |lambda| (1/s) of the linearised first-order system [0 I; -M^-1 K  -M^-1 C].
+
+    For light damping this is 2 pi times the highest natural frequency; a stiff damper (a
+    motor slope on a light node, a bearing damper) can make it larger. It bounds the step of an
+    explicit integrator.
+    """
+    import scipy.linalg
+
+    M, C, K = linearise(asm, q0)
+    keep = np.arange(asm.n_dof)
+    if asm.held_dof >= 0:
+        keep = keep[keep != asm.held_dof]
+    n = len(keep)
+    Minv = 1.0 / np.diag(M)[keep]
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv[:, None] * K[np.ix_(keep, keep)]
+    A[n:, n:] = -Minv[:, None] * C[np.ix_(keep, keep)]
+    return float(np.max(np.abs(scipy.linalg.eigvals(A))))

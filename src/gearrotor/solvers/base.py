@@ -56,9 +56,14 @@ STEPS_PER_MESH_PERIOD = 400
 def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float) -> float:
     """The RK4 step (s) that converges the paper cases, dividing ``sample_dt`` exactly.
 
+    ``f_max`` (Hz) is the fastest rate of the linearised system over 2 pi: its highest natural
+    frequency unless a stiff damper is faster.
+
     dt = min(1 / (24 f_max), 1 / (400 f_m)), reduced so that the output interval is a whole
-    number of steps. For the paper preset (f_max = 29.96 kHz, f_m = 833 Hz) and 5 us samples
-    this is 1.25 us, the reference's step; halving it changes the DTE RMS by < 0.01 %.
+    number of steps (RK4 is stable up to about 1 / (2.3 f_max)). For the paper preset
+    (f_max = 29.96 kHz, f_m = 833 Hz) this is 1.25 us, the reference's step. The healthy case
+    is the most sensitive (its stiffness switches fall on the same phase of the step grid every
+    mesh period): at 2.5 us its A(f_m) moves by 0.15 %, at 1.25 us by < 0.02 %.
     """
     target = 1.0 / (STEPS_PER_HIGHEST_PERIOD * f_max) if f_max > 0 else math.inf
     if mesh_frequency > 0:

@@ -117,7 +117,8 @@ def run_paper_study(
     figures : bool
         Draw the figures (needs matplotlib).
     on_case : callable, optional
-        Called as ``on_case(case, result, wall_seconds)`` after each case is written.
+        Called as ``on_case(case, result, wall_seconds)`` after each case and the files it
+        completes are written (``wall_seconds`` counts both).
 
     Returns
     -------
