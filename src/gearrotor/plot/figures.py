@@ -35,7 +35,7 @@ def dte(result: "Result", ax=None, mesh: int = 0, t_span: Sequence[float] | None
     ax.set_xlabel("time [s]")
     ax.set_ylabel("DTE δ [µm]")
     if label:
-        ax.legend(loc="upper right")
+        ax.legend(loc="best", fontsize=8, framealpha=0.7)
     return ax
 
 
@@ -54,11 +54,12 @@ def spectrum(result: "Result", ax=None, mesh: int = 0, variable: str = "dte", f_
     if orders:
         for k in range(1, int(f_max // fm) + 1):
             ax.axvline(k * fm, color="0.6", ls="--", lw=0.6)
-            ax.annotate(f"{k}f_m" if k > 1 else "f_m", (k * fm, 1), xycoords=("data", "axes fraction"),
-                        ha="center", va="bottom", fontsize=7)  # fmt: skip
-        for fr, name in ((fa, "f_a"), (fb, "f_b")):
+            ax.annotate(f"{k}f_m" if k > 1 else "f_m", (k * fm, 0.97), xycoords=("data", "axes fraction"),
+                        ha="left", va="top", fontsize=7, xytext=(2, 0), textcoords="offset points")  # fmt: skip
+        for fr, name, height in ((fa, "f_a", 0.97), (fb, "f_b", 0.87)):
             ax.axvline(fr, color="tab:red", ls=":", lw=0.6)
-            ax.annotate(name, (fr, 0.92), xycoords=("data", "axes fraction"), ha="left", fontsize=7, color="tab:red")
+            ax.annotate(name, (fr, height), xycoords=("data", "axes fraction"), ha="left", va="top", fontsize=7,
+                        color="tab:red", xytext=(2, 0), textcoords="offset points")  # fmt: skip
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel(f"amplitude of {variable} [µm]")
     if label:

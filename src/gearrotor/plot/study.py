@@ -72,20 +72,20 @@ def dte_windows(results: Mapping[str, "Result"], windows: Sequence[tuple[str, fl
     return fig
 
 
-def healthy_vs_bent(results: Mapping[str, "Result"]) -> "Figure":
-    """The paper's Fig. 3: a healthy and a bent pinion shaft, a few mesh periods and one revolution."""
+def _mesh_and_revolution(results: Mapping[str, "Result"], title: str) -> "Figure":
     p = periods(next(iter(results.values())))
     n = SHORT_WINDOW_MESH_PERIODS
-    return dte_windows(results, [(f"{n} mesh periods", n * p["mesh"]), ("one pinion revolution", p["revolution"])],
-                       "DTE: healthy and bent pinion shaft")  # fmt: skip
+    return dte_windows(results, [(f"{n} mesh periods", n * p["mesh"]), ("one pinion revolution", p["revolution"])], title)
+
+
+def healthy_vs_bent(results: Mapping[str, "Result"]) -> "Figure":
+    """The paper's Fig. 3: a healthy and a bent pinion shaft, a few mesh periods and one revolution."""
+    return _mesh_and_revolution(results, "DTE: healthy and bent pinion shaft")
 
 
 def bow_sizes(results: Mapping[str, "Result"]) -> "Figure":
     """The paper's Fig. 4: DTE for several bow sizes, a few mesh periods and one revolution."""
-    p = periods(next(iter(results.values())))
-    n = SHORT_WINDOW_MESH_PERIODS
-    return dte_windows(results, [(f"{n} mesh periods", n * p["mesh"]), ("one pinion revolution", p["revolution"])],
-                       "DTE: size of the pinion-shaft bow")  # fmt: skip
+    return _mesh_and_revolution(results, "DTE: size of the pinion-shaft bow")
 
 
 def double_bending(results: Mapping[str, "Result"]) -> "Figure":
