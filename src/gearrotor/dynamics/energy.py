@@ -77,7 +77,8 @@ def energy(asm: Assembly, t, q, qd) -> tuple[np.ndarray | float, np.ndarray | fl
     wy = y - rho * np.sin(ab)
     j, k = asm.seg_i[:, 0], asm.seg_i[:, 1]
     kl, kt = asm.seg_f[:, 0], asm.seg_f[:, 1]
-    U = 0.5 * np.sum(kl * ((wx[:, k] - wx[:, j]) ** 2 + (wy[:, k] - wy[:, j]) ** 2) + kt * (th[:, k] - th[:, j]) ** 2, axis=1)
+    lateral = kl * ((wx[:, k] - wx[:, j]) ** 2 + (wy[:, k] - wy[:, j]) ** 2)
+    U = 0.5 * np.sum(lateral + kt * (th[:, k] - th[:, j]) ** 2, axis=1)
     # bearings act on the geometric centre u
     if asm.brg_i.shape[0]:
         bi = asm.brg_i
