@@ -13,6 +13,7 @@ Every layer below is public: :mod:`gearrotor.model` (the description), :mod:`gea
 :mod:`gearrotor.plot`.
 """
 
+from . import _jit  # noqa: F401  (first: the kernel cache location, before any kernel is compiled)
 from ._version import __version__
 from .errors import ConfigError, GearRotorError, SimulationError
 from .model import presets
