@@ -125,7 +125,8 @@ class Simulation:
             substeps(self.options.solver.dt, self.options.sample_dt)
             return self.options.solver.dt
         fm = max((self.system.mesh_geometry(m).mesh_frequency for m in self.system.meshes), default=0.0)
-        return default_time_step(self.largest_rate / (2 * math.pi), fm, self.options.sample_dt)
+        return default_time_step(self.largest_rate / (2 * math.pi), fm, self.options.sample_dt,
+                                 self.options.solver.locate_switches)  # fmt: skip
 
     def initial_state(self) -> np.ndarray:
         """State [q, qd] at t = 0: the healthy static equilibrium, zero vibration velocity."""
@@ -171,12 +172,14 @@ class Simulation:
                         out_mesh[k0 : k0 + count], out_brg[k0 : k0 + count])  # fmt: skip
             else:
                 bufs = dummy
+            locate = opt.solver.locate_switches
             if method == "rk4":
-                status = rk4_samples(t_start, y, dt, nsub, count, P, W, f, mo, *bufs, record_on, opt.with_velocity, limit)
+                status = rk4_samples(t_start, y, dt, nsub, count, P, W, f, mo, *bufs, record_on, opt.with_velocity,
+                                     limit, locate, stats)  # fmt: skip
             else:
                 status, h[0] = dopri5_samples(
                     t_start, y, h[0], opt.solver.rtol, opt.solver.atol, opt.sample_dt, count, P, W, f, mo, *bufs,
-                    record_on, opt.with_velocity, limit, opt.sample_dt, stats,
+                    record_on, opt.with_velocity, limit, opt.sample_dt, stats, locate,
                 )  # fmt: skip
             if status >= 0:
                 t_fail = t_start + (status + 1) * opt.sample_dt
@@ -196,7 +199,7 @@ class Simulation:
         time = t_rec0 + np.arange(n_rec) * opt.sample_dt
         st = {"method": method}
         if method == "rk4":
-            st.update(dt=dt, steps=(n_tr + n_rec) * nsub, rhs_evaluations=4 * (n_tr + n_rec) * nsub)
+            st.update(dt=dt, steps=int(stats[0]), split_steps=int(stats[1]), rhs_evaluations=int(stats[2]))
         else:
             st.update(steps=int(stats[0]), rejected=int(stats[1]), rhs_evaluations=int(stats[2]))
         return RunOutput(time, out_q, out_qd if opt.with_velocity else None, out_mesh[:, :nm], out_brg, y.copy(), dt, st)

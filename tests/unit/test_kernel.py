@@ -10,7 +10,7 @@ import pytest
 
 import gearrotor as gr
 from gearrotor.dynamics.assembly import NF_CHI, NF_E, NF_J, NF_M, NF_OMEGA, NF_PSI, NF_RHO, assemble
-from gearrotor.dynamics.kernel import accelerations, work_arrays
+from gearrotor.dynamics.kernel import accelerations, forces, work_arrays
 from gearrotor.dynamics.linear import generalized_forces, mesh_outputs, static_equilibrium
 from gearrotor.mesh import kinematics as mk
 
@@ -31,9 +31,11 @@ def test_closed_form_mass_inverse_matches_a_3x3_solve():
     rng = np.random.default_rng(1)
     q, qd = _random_state(asm, rng)
     t = 0.0123
-    f = generalized_forces(asm, t, q, qd)
+    W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, 1)
+    P = asm.params()
+    forces(t, q, qd, P, W, f, mo)
     acc = np.empty(asm.n_dof)
-    accelerations(t, q, qd, f, asm.params(), acc)
+    accelerations(qd, f, P, W, acc)
     for i in range(asm.n_nodes):
         m, J, e, chi = asm.node_f[i, [NF_M, NF_J, NF_E, NF_CHI]]
         ix, iy, it = asm.dof[i]

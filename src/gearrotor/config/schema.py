@@ -264,6 +264,7 @@ def _simulation(t: _Table) -> SimulationOptions:
         dt=t.auto("dt", "time"),
         rtol=t.quantity("rtol", "dimensionless", 1e-7),
         atol=t.quantity("atol", "dimensionless", 1e-12),
+        locate_switches=t.boolean("locate_switches", True),
     )
     opt = SimulationOptions(
         transient=t.quantity("transient", "time", 0.2),

@@ -18,9 +18,9 @@ from ..mesh import kinematics as kin
 from ..model.bow import node_offsets
 from ..model.system import System
 
-# node float columns
-NF_M, NF_J, NF_E, NF_CHI, NF_RHO, NF_PSI, NF_OMEGA = range(7)
-N_NF = 7
+# node float columns (the last four are cos/sin of psi and chi, kept for the kernel)
+NF_M, NF_J, NF_E, NF_CHI, NF_RHO, NF_PSI, NF_OMEGA, NF_CPSI, NF_SPSI, NF_CCHI, NF_SCHI = range(11)
+N_NF = 11
 # global float / int parameters
 PF_G = 0
 PI_HELD, PI_STATIC = 0, 1
@@ -32,8 +32,8 @@ class Assembly:
 
     Attributes
     ----------
-    node_f : (n, 7) float array
-        m, J, e, chi, rho, psi, omega of each node.
+    node_f : (n, 11) float array
+        m, J, e, chi, rho, psi, omega of each node, and cos psi, sin psi, cos chi, sin chi.
     dof : (n, 3) int array
         Indices of x, y, theta of each node in the DOF vector.
     seg_f, seg_i : arrays
@@ -78,10 +78,15 @@ class Assembly:
         return -1 if node < 0 else int(self.dof[node, 2])
 
     def params(self) -> tuple:
-        """The tuple the compiled kernel takes."""
+        """The tuple the compiled kernel takes.
+
+        Its last entry is a fresh int array of per-mesh stiffness modes (``MODE_AUTO``), which
+        an integrator that locates the stiffness switches sets while it steps up to one.
+        """
         return (
             self.node_f, self.dof, self.seg_f, self.seg_i, self.brg_f, self.brg_i,
             self.mesh_f, self.mesh_i, self.trq_f, self.trq_i, self.par_f, self.par_i,
+            np.full(self.mesh_i.shape[0], kin.MODE_AUTO, dtype=np.int64),
         )  # fmt: skip
 
     def healthy(self) -> "Assembly":
@@ -150,6 +155,10 @@ def assemble(system: System) -> Assembly:
     node_f[:, NF_PSI] = psi
     node_f[:, NF_E] = e
     node_f[:, NF_CHI] = chi
+    node_f[:, NF_CPSI] = np.cos(psi)
+    node_f[:, NF_SPSI] = np.sin(psi)
+    node_f[:, NF_CCHI] = np.cos(chi)
+    node_f[:, NF_SCHI] = np.sin(chi)
 
     mesh_f = np.zeros((len(system.meshes), kin.N_MF))
     mesh_i = np.zeros((len(system.meshes), kin.N_MI), dtype=np.int64)
@@ -177,6 +186,8 @@ def assemble(system: System) -> Assembly:
         row[kin.MF_INV0] = math.tan(geo.pressure_angle) - geo.pressure_angle
         row[kin.MF_KMEAN] = k_mean
         row[kin.MF_CMEAN] = 2 * m.damping_ratio * math.sqrt(k_mean * m_e)
+        row[kin.MF_N0X] = math.cos(m.gamma0 + geo.sigma * (math.pi / 2 - geo.pressure_angle))
+        row[kin.MF_N0Y] = math.sin(m.gamma0 + geo.sigma * (math.pi / 2 - geo.pressure_angle))
         mesh_i[k] = [ga.node - 1, gb.node - 1, kin.KINEMATICS_CODE[m.kinematics]]
 
     d = system.drive

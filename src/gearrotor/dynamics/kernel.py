@@ -15,8 +15,8 @@ from numba import njit
 from ..mesh.kinematics import MI_NODE_A, MI_NODE_B, MF_RBA, MF_RBB, MF_SIGMA, MO_F, MO_NX, MO_NY, N_MO, mesh_eval
 
 # work columns
-_WX, _WY, _WDX, _WDY, _FLX, _FLY, _CB, _SB = range(8)
-N_WORK = 8
+_WX, _WY, _WDX, _WDY, _FLX, _FLY, _CB, _SB, _CE, _SE = range(10)
+N_WORK = 10
 
 
 @njit(cache=True)
@@ -25,36 +25,44 @@ def forces(t, q, qd, P, W, f, mo):
 
     Elastic and damping forces of the segments acting on the elastic deformation w = u - bow,
     bearings, gravity on the mass centres, torques and the mesh forces. ``mo`` is a
-    (n_meshes, N_MO) array that receives the mesh outputs.
+    (n_meshes, N_MO) array that receives the mesh outputs; ``W`` keeps, per node, the
+    deformation, the shaft force and the cos/sin of the bow and eccentricity angles, which
+    :func:`accelerations` reuses (one sin/cos pair per node and evaluation).
     """
-    node_f, dof, seg_f, seg_i, brg_f, brg_i, mesh_f, mesh_i, trq_f, trq_i, par_f, par_i = P
+    node_f, dof, seg_f, seg_i, brg_f, brg_i, mesh_f, mesh_i, trq_f, trq_i, par_f, par_i, mesh_mode = P
     n = node_f.shape[0]
     for i in range(f.shape[0]):
         f[i] = 0.0
-    # elastic centreline w_i = u_i - rho_i e(phi_i + psi_i) and its rate
+    # elastic centreline w_i = u_i - rho_i e(phi_i + psi_i) and its rate; angles of the offsets
     for i in range(n):
         ix = dof[i, 0]
         iy = dof[i, 1]
         it = dof[i, 2]
         rho = node_f[i, 4]
+        e = node_f[i, 2]
         W[i, _FLX] = 0.0
         W[i, _FLY] = 0.0
-        if rho != 0.0:
-            phid = node_f[i, 6] + qd[it]
-            a = node_f[i, 6] * t + q[it] + node_f[i, 5]
-            ca = math.cos(a)
-            sa = math.sin(a)
-            W[i, _CB] = ca
-            W[i, _SB] = sa
-            W[i, _WX] = q[ix] - rho * ca
-            W[i, _WY] = q[iy] - rho * sa
-            W[i, _WDX] = qd[ix] + rho * phid * sa
-            W[i, _WDY] = qd[iy] - rho * phid * ca
-        else:
-            W[i, _WX] = q[ix]
-            W[i, _WY] = q[iy]
-            W[i, _WDX] = qd[ix]
-            W[i, _WDY] = qd[iy]
+        W[i, _WX] = q[ix]
+        W[i, _WY] = q[iy]
+        W[i, _WDX] = qd[ix]
+        W[i, _WDY] = qd[iy]
+        if rho != 0.0 or e != 0.0:
+            phi = node_f[i, 6] * t + q[it]
+            c = math.cos(phi)
+            sn = math.sin(phi)
+            if rho != 0.0:
+                phid = node_f[i, 6] + qd[it]
+                ca = c * node_f[i, 7] - sn * node_f[i, 8]
+                sa = sn * node_f[i, 7] + c * node_f[i, 8]
+                W[i, _CB] = ca
+                W[i, _SB] = sa
+                W[i, _WX] -= rho * ca
+                W[i, _WY] -= rho * sa
+                W[i, _WDX] += rho * phid * sa
+                W[i, _WDY] -= rho * phid * ca
+            if e != 0.0:
+                W[i, _CE] = c * node_f[i, 9] - sn * node_f[i, 10]
+                W[i, _SE] = sn * node_f[i, 9] + c * node_f[i, 10]
     # shaft segments
     for s in range(seg_i.shape[0]):
         j = seg_i[s, 0]
@@ -87,8 +95,8 @@ def forces(t, q, qd, P, W, f, mo):
         m = node_f[i, 0]
         f[iy] -= m * g
         e = node_f[i, 2]
-        if e != 0.0 and g != 0.0:
-            f[it] -= m * g * e * math.cos(node_f[i, 6] * t + q[it] + node_f[i, 3])
+        if e != 0.0:
+            f[it] -= m * g * e * W[i, _CE]
     # bearings
     for b in range(brg_i.shape[0]):
         i = brg_i[b]
@@ -103,7 +111,7 @@ def forces(t, q, qd, P, W, f, mo):
     # meshes
     static_mode = par_i[1]
     for k in range(mesh_i.shape[0]):
-        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f[:, 6], dof, static_mode, mo[k])
+        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f[:, 6], dof, static_mode, mesh_mode[k], mo[k])
         F = mo[k, MO_F]
         if F != 0.0:
             na = mesh_i[k, MI_NODE_A]
@@ -120,8 +128,11 @@ def forces(t, q, qd, P, W, f, mo):
 
 
 @njit(cache=True)
-def accelerations(t, q, qd, f, P, acc):
-    """Solve the per-node 3x3 mass matrices in closed form (MODEL.md section 7)."""
+def accelerations(qd, f, P, W, acc):
+    """Solve the per-node 3x3 mass matrices in closed form (MODEL.md section 7).
+
+    Uses the eccentricity angles that :func:`forces` left in ``W`` for the same state.
+    """
     node_f, dof = P[0], P[1]
     held = P[11][0]
     n = node_f.shape[0]
@@ -134,9 +145,8 @@ def accelerations(t, q, qd, f, P, acc):
         e = node_f[i, 2]
         if e != 0.0:
             phid = node_f[i, 6] + qd[it]
-            a = node_f[i, 6] * t + q[it] + node_f[i, 3]
-            ca = math.cos(a)
-            sa = math.sin(a)
+            ca = W[i, _CE]
+            sa = W[i, _SE]
             mew2 = m * e * phid * phid
             fxp = f[ix] + mew2 * ca
             fyp = f[iy] + mew2 * sa
@@ -159,21 +169,18 @@ def rhs(t, y, dy, P, W, f, mo):
     forces(t, q, qd, P, W, f, mo)
     for i in range(nd):
         dy[i] = qd[i]
-    accelerations(t, q, qd, f, P, dy[nd:])
+    accelerations(qd, f, P, W, dy[nd:])
 
 
 @njit(cache=True)
-def record(t, y, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
-    """Write the outputs of sample ``k`` (state, mesh quantities, bearing forces)."""
+def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
+    """Write sample ``k`` from the state and the mesh outputs ``mo`` of an evaluation at that state."""
     nd = y.shape[0] // 2
-    q = y[:nd]
-    qd = y[nd:]
-    forces(t, q, qd, P, W, f, mo)
     for i in range(nd):
-        out_q[k, i] = q[i]
+        out_q[k, i] = y[i]
     if with_velocity:
         for i in range(nd):
-            out_qd[k, i] = qd[i]
+            out_qd[k, i] = y[nd + i]
     for m in range(P[7].shape[0]):
         for j in range(N_MO):
             out_mesh[k, m, j] = mo[m, j]
@@ -181,10 +188,27 @@ def record(t, y, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity
     for b in range(brg_i.shape[0]):
         ix = dof[brg_i[b], 0]
         iy = dof[brg_i[b], 1]
-        out_brg[k, b, 0] = brg_f[b, 0] * q[ix] + brg_f[b, 2] * qd[ix]
-        out_brg[k, b, 1] = brg_f[b, 1] * q[iy] + brg_f[b, 3] * qd[iy]
+        out_brg[k, b, 0] = brg_f[b, 0] * y[ix] + brg_f[b, 2] * y[nd + ix]
+        out_brg[k, b, 1] = brg_f[b, 1] * y[iy] + brg_f[b, 3] * y[nd + iy]
+
+
+@njit(cache=True)
+def record(t, y, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
+    """Evaluate the state at (t, y) and write the outputs of sample ``k``."""
+    nd = y.shape[0] // 2
+    forces(t, y[:nd], y[nd:], P, W, f, mo)
+    record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity)
 
 
 def work_arrays(n_nodes: int, n_dof: int, n_meshes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Allocate the kernel's work arrays (W, f, mo)."""
     return np.zeros((n_nodes, N_WORK)), np.zeros(n_dof), np.zeros((max(n_meshes, 1), N_MO))
+
+
+def evaluate_rhs(asm, t: float, y: np.ndarray) -> np.ndarray:
+    """dy/dt of the compiled right-hand side at (t, y), from Python (allocates; for tests and tools)."""
+    y = np.ascontiguousarray(y, dtype=float)
+    W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
+    dy = np.empty_like(y)
+    rhs(t, y, dy, asm.params(), W, f, mo)
+    return dy

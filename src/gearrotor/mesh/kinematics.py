@@ -19,10 +19,14 @@ KINEMATICS_CODE = {"involute": 0, "paper": 1, "linear": 2}
 # float parameters of a mesh
 MF_RBA, MF_RBB, MF_L0, MF_GAMMA0, MF_ALPHA0, MF_B0, MF_ZA, MF_EPS = 0, 1, 2, 3, 4, 5, 6, 7
 MF_KS, MF_KD, MF_CS, MF_CD, MF_S0, MF_SIGMA, MF_R, MF_INV0, MF_KMEAN, MF_CMEAN = range(8, 18)
-N_MF = 18
+MF_N0X, MF_N0Y = 18, 19  # fixed line of action of the `linear` kinematics
+N_MF = 20
 # int parameters of a mesh
 MI_NODE_A, MI_NODE_B, MI_KIN = 0, 1, 2
 N_MI = 3
+
+# stiffness modes (mesh_eval's ``mode``): decided by the mesh position, or imposed
+MODE_AUTO, MODE_SINGLE, MODE_DOUBLE = -1, 0, 1
 
 # outputs of mesh_eval
 MO_DTE, MO_TE, MO_B, MO_F, MO_K, MO_CONTACT, MO_L, MO_ALPHA, MO_S, MO_NX, MO_NY, MO_DTED = range(12)
@@ -35,7 +39,7 @@ def _inv(x):
 
 
 @njit(cache=True)
-def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, out):
+def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, mode, out):
     """Evaluate one mesh; write the quantities ``MO_*`` into ``out``.
 
     Parameters
@@ -52,6 +56,9 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, out):
         (node, 3) map to the x, y, theta DOF indices.
     static_mode : int
         1: mean stiffness and drive-flank contact imposed (static equilibrium, linearisation).
+    mode : int
+        ``MODE_AUTO`` (stiffness from the mesh position), or ``MODE_SINGLE`` / ``MODE_DOUBLE``
+        imposed by an integrator that has located the switch and steps up to it.
     out : 1-D array
         Output row of length ``N_MO``.
     """
@@ -62,9 +69,8 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, out):
     r_bb = mf[MF_RBB]
     R = mf[MF_R]
     sigma = mf[MF_SIGMA]
-    g0 = mf[MF_GAMMA0]
-    cg = math.cos(g0)
-    sg = math.sin(g0)
+    cg = math.cos(mf[MF_GAMMA0]) if mf[MF_GAMMA0] != 0.0 else 1.0
+    sg = math.sin(mf[MF_GAMMA0])
 
     ia = dof[na, 0]
     ib = dof[nb, 0]
@@ -81,48 +87,47 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, out):
     vyb = qd[ib + 1]
     wb = qd[dof[nb, 2]]
 
-    # centre line
+    # centre line d, its direction e(beta) = (cb, sb), length L and rates
     dx = mf[MF_L0] * cg + xb - xa
     dy = mf[MF_L0] * sg + yb - ya
     ddx = vxb - vxa
     ddy = vyb - vya
     L = math.sqrt(dx * dx + dy * dy)
-    cos_a = R / L
-    if cos_a >= 1.0:
-        cos_a = 1.0 - 1e-15
-    alpha = math.acos(cos_a)
-    sin_a = math.sin(alpha)
-    Ldot = (dx * ddx + dy * ddy) / L
-    # beta - gamma0 measured in the frame of the nominal centre line (no wrap-around)
-    rel_b = math.atan2(-sg * dx + cg * dy, cg * dx + sg * dy)
-    beta = g0 + rel_b
+    cb = dx / L
+    sb = dy / L
+    Ldot = cb * ddx + sb * ddy
     betad = (dx * ddy - dy * ddx) / (L * L)
 
     te = sigma * (r_ba * tha + r_bb * thb)
     ted = sigma * (r_ba * wa + r_bb * wb)
 
     if kin == 2:  # linear: fixed line of action, constant backlash
-        ang = g0 + sigma * (0.5 * math.pi - mf[MF_ALPHA0])
-        ndx = math.cos(ang)
-        ndy = math.sin(ang)
+        ndx = mf[MF_N0X]
+        ndy = mf[MF_N0Y]
         ncx = ndx
         ncy = ndy
         delta = (xa - xb) * ndx + (ya - yb) * ndy + te
         deltad = (vxa - vxb) * ndx + (vya - vyb) * ndy + ted
         b = mf[MF_B0]
         bd = 0.0
-        alpha_out = mf[MF_ALPHA0]
-        L_out = L
+        alpha = mf[MF_ALPHA0]
     else:
-        b = mf[MF_B0] + R * (_inv(alpha) - mf[MF_INV0])
+        cos_a = R / L
+        if cos_a >= 1.0:
+            cos_a = 1.0 - 1e-15
+        sin_a = math.sqrt(1.0 - cos_a * cos_a)
+        alpha = math.acos(cos_a)
+        b = mf[MF_B0] + R * (sin_a / cos_a - alpha - mf[MF_INV0])
         bd = Ldot * sin_a
-        angd = beta + sigma * (0.5 * math.pi - alpha)
-        ndx = math.cos(angd)
-        ndy = math.sin(angd)
+        # n_d = e(beta + sigma (pi/2 - alpha)) = sin(alpha) e(beta) + sigma cos(alpha) e_perp(beta)
+        ndx = sin_a * cb - sigma * cos_a * sb
+        ndy = sin_a * sb + sigma * cos_a * cb
         if kin == 0:  # involute: exact roll-length kinematics
-            angc = beta + sigma * (0.5 * math.pi + alpha)
-            ncx = math.cos(angc)
-            ncy = math.sin(angc)
+            # n_c = e(beta + sigma (pi/2 + alpha)) = -sin(alpha) e(beta) + sigma cos(alpha) e_perp(beta)
+            ncx = -sin_a * cb - sigma * cos_a * sb
+            ncy = -sin_a * sb + sigma * cos_a * cb
+            # beta - gamma0 in the frame of the nominal centre line (no wrap-around)
+            rel_b = math.atan2(-sg * dx + cg * dy, cg * dx + sg * dy)
             delta = te - sigma * R * rel_b
             deltad = ted - sigma * R * betad
         else:  # paper: projection on the current drive line, force along it on both flanks
@@ -134,8 +139,6 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, out):
             deltad = (
                 (vxa - vxb) * ndx + (vya - vyb) * ndy + ((xa - xb) * (-ndy) + (ya - yb) * ndx) * angdd + ted
             )
-        alpha_out = alpha
-        L_out = L
 
     # mesh position from the actual angle of gear a
     phi_a = node_omega[na] * t + tha
@@ -144,7 +147,7 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, out):
     if static_mode == 1:
         km = mf[MF_KMEAN]
         cm = mf[MF_CMEAN]
-    elif s < mf[MF_EPS] - 1.0:
+    elif mode == MODE_DOUBLE or (mode == MODE_AUTO and s < mf[MF_EPS] - 1.0):
         km = mf[MF_KD]
         cm = mf[MF_CD]
     else:
@@ -173,14 +176,46 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, out):
     out[MO_F] = F
     out[MO_K] = km
     out[MO_CONTACT] = contact
-    out[MO_L] = L_out
-    out[MO_ALPHA] = alpha_out
+    out[MO_L] = L
+    out[MO_ALPHA] = alpha
     out[MO_S] = s
     out[MO_NX] = nx
     out[MO_NY] = ny
     out[MO_DTED] = deltad
 
 
+@njit(cache=True)
+def next_switch(mf, mi, t, q, qd, node_omega, dof):
+    """Predicted time (s) of the next change of the rectangular stiffness of a mesh after ``t``.
+
+    The mesh position advances at sigma z_a phi_a_dot / 2 pi; its next boundary (s = eps - 1 or
+    s = 1) is reached after (boundary - s) over that rate. Returns +inf if the gear stands
+    still or turns backwards relative to its nominal direction.
+    """
+    na = mi[MI_NODE_A]
+    it = dof[na, 2]
+    scale = mf[MF_SIGMA] * mf[MF_ZA] / (2.0 * math.pi)
+    u = scale * (node_omega[na] * t + q[it]) + mf[MF_S0]
+    rate = scale * (node_omega[na] + qd[it])
+    if rate <= 0.0:
+        return math.inf
+    s = u - math.floor(u)
+    edge = mf[MF_EPS] - 1.0
+    boundary = edge if s < edge else 1.0
+    return t + (boundary - s) / rate
+
+
 def new_output_row() -> np.ndarray:
     """A work row for :func:`mesh_eval`."""
     return np.zeros(N_MO)
+
+
+@njit(cache=True)
+def mode_ahead(mf, mi, t, q, qd, node_omega, dof, ahead):
+    """Stiffness mode (``MODE_SINGLE`` or ``MODE_DOUBLE``) predicted ``ahead`` seconds after ``t``."""
+    na = mi[MI_NODE_A]
+    it = dof[na, 2]
+    scale = mf[MF_SIGMA] * mf[MF_ZA] / (2.0 * math.pi)
+    u = scale * (node_omega[na] * (t + ahead) + q[it] + qd[it] * ahead) + mf[MF_S0]
+    s = u - math.floor(u)
+    return MODE_DOUBLE if s < mf[MF_EPS] - 1.0 else MODE_SINGLE

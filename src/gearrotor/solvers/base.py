@@ -29,12 +29,16 @@ class SolverOptions:
         Fixed step for ``rk4`` (s); ``None`` derives it from the model, see :func:`default_time_step`.
     rtol, atol : float
         Tolerances of ``dopri5``.
+    locate_switches : bool
+        End steps at the mesh-stiffness switches instead of stepping over them (keeps RK4's
+        order across the jumps; see :mod:`gearrotor.solvers.rk4`).
     """
 
     method: str = "rk4"
     dt: float | None = None
     rtol: float = 1e-7
     atol: float = 1e-12
+    locate_switches: bool = True
 
     def __post_init__(self):
         if self.method not in SOLVERS:
@@ -47,25 +51,29 @@ class SolverOptions:
                 raise ConfigError(f"simulation.{key}", f"must be a positive number, got {v!r}")
 
 
-#: Steps per period of the highest natural frequency (RK4: omega dt = 2 pi / N).
-STEPS_PER_HIGHEST_PERIOD = 24
+#: Steps per period of the fastest mode (RK4: omega dt = 2 pi / N), with the stiffness
+#: switches located, and without.
+STEPS_PER_FASTEST_PERIOD = 6
+STEPS_PER_FASTEST_PERIOD_UNLOCATED = 24
 #: Steps per mesh period at least.
-STEPS_PER_MESH_PERIOD = 400
+STEPS_PER_MESH_PERIOD = 200
 
 
-def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float) -> float:
+def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float, located: bool = True) -> float:
     """The RK4 step (s) that converges the paper cases, dividing ``sample_dt`` exactly.
 
     ``f_max`` (Hz) is the fastest rate of the linearised system over 2 pi: its highest natural
-    frequency unless a stiff damper is faster.
-
-    dt = min(1 / (24 f_max), 1 / (400 f_m)), reduced so that the output interval is a whole
-    number of steps (RK4 is stable up to about 1 / (2.3 f_max)). For the paper preset
-    (f_max = 29.96 kHz, f_m = 833 Hz) this is 1.25 us, the reference's step. The healthy case
-    is the most sensitive (its stiffness switches fall on the same phase of the step grid every
-    mesh period): at 2.5 us its A(f_m) moves by 0.15 %, at 1.25 us by < 0.02 %.
+    frequency unless a stiff damper is faster. With the stiffness switches located (the
+    default) dt = min(1 / (6 f_max), 1 / (200 f_m)); RK4 is then well inside its stability
+    limit (omega dt = 1.05 of 2.78) and the smooth dynamics between switches are resolved. For
+    the paper preset (f_max = 29.96 kHz, f_m = 833 Hz) and 5 us samples this gives 5 us;
+    against 0.3125 us the DTE RMS moves by 0.004 % (healthy) and 0.0001 % (0.05 mm bow).
+    Without location the jumps cost RK4 its order and dt = min(1 / (24 f_max), ...) (1.25 us,
+    the reference's step) is needed for the healthy case, whose switches fall on the same phase
+    of the step grid every mesh period (at 2.5 us its A(f_m) moves by 0.13 %).
     """
-    target = 1.0 / (STEPS_PER_HIGHEST_PERIOD * f_max) if f_max > 0 else math.inf
+    n = STEPS_PER_FASTEST_PERIOD if located else STEPS_PER_FASTEST_PERIOD_UNLOCATED
+    target = 1.0 / (n * f_max) if f_max > 0 else math.inf
     if mesh_frequency > 0:
         target = min(target, 1.0 / (STEPS_PER_MESH_PERIOD * mesh_frequency))
     if not math.isfinite(target):

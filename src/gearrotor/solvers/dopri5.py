@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit
 
 from ..dynamics.kernel import record, rhs
-from .rk4 import state_ok
+from .rk4 import earliest_switch, freeze_modes, release_modes, state_ok
 
 # Dormand-Prince tableau
 A21 = 1 / 5
@@ -24,13 +24,15 @@ C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
 @njit(cache=True)
 def dopri5_samples(
     t0, y, h, rtol, atol, sample_dt, n_samples, P, W, f, mo, out_q, out_qd, out_mesh, out_brg,
-    record_on, with_velocity, limit, hmax, stats,
+    record_on, with_velocity, limit, hmax, stats, locate,
 ):  # fmt: skip
     """Advance ``y`` in place over ``n_samples * sample_dt``, recording at the sample times.
 
     ``h`` is the first trial step (s); ``stats`` (int64[3]) accumulates accepted steps,
-    rejected steps and RHS evaluations. Returns (status, last step): status -1 on success, else
-    the sample index where the state became invalid or the step size underflowed.
+    rejected steps and RHS evaluations. With ``locate`` a step ends at the next predicted
+    stiffness switch and holds each mesh's stiffness over the step (see :mod:`.rk4`). Returns
+    (status, last step): status -1 on success, else the sample index where the state became
+    invalid or the step size underflowed.
     """
     n = y.shape[0]
     k1 = np.empty(n)
@@ -43,6 +45,9 @@ def dopri5_samples(
     yt = np.empty(n)
     yn = np.empty(n)
     dof = P[1]
+    nm = P[7].shape[0]
+    used = np.full(nm, -2, dtype=np.int64)
+    tiny = 1e-9 * sample_dt
     fresh = True
     for k in range(n_samples):
         t = t0 + k * sample_dt
@@ -56,6 +61,20 @@ def dopri5_samples(
         while t < t_end:
             hh = min(h, t_end - t, hmax)
             clamped = hh < h
+            if locate:
+                ts = earliest_switch(t, y, P)
+                if t + tiny < ts < t + hh:
+                    hh = ts - t
+                    clamped = True
+                freeze_modes(t, y, P, hh)
+                changed = False
+                for m in range(nm):
+                    if used[m] != P[12][m]:
+                        changed = True
+                        used[m] = P[12][m]
+                if changed:  # k1 (first same as last) was evaluated with another stiffness
+                    rhs(t, y, k1, P, W, f, mo)
+                    stats[2] += 1
             for i in range(n):
                 yt[i] = y[i] + hh * A21 * k1[i]
             rhs(t + C2 * hh, yt, k2, P, W, f, mo)
@@ -97,5 +116,7 @@ def dopri5_samples(
                 if h < 1e-15:
                     return k, h
         if not state_ok(y, dof, limit):
+            release_modes(P)
             return k, h
+    release_modes(P)
     return -1, h
