@@ -1,0 +1,1 @@
+"""Benchmarks: reference implementations the compiled code is timed against."""
