@@ -19,7 +19,7 @@ _WX, _WY, _WDX, _WDY, _FLX, _FLY, _CB, _SB, _CE, _SE = range(10)
 N_WORK = 10
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def forces(t, q, qd, P, W, f, mo):
     """Generalized forces on every DOF (N, N m), without the inertial (centrifugal) terms.
 
@@ -27,13 +27,20 @@ def forces(t, q, qd, P, W, f, mo):
     bearings, gravity on the mass centres, torques and the mesh forces. ``mo`` is a
     (n_meshes, N_MO) array that receives the mesh outputs; ``W`` keeps, per node, the
     deformation, the shaft force and the cos/sin of the bow and eccentricity angles, which
-    :func:`accelerations` reuses (one sin/cos pair per node and evaluation).
+    :func:`accelerations` reuses (one sin/cos pair per shaft and evaluation).
     """
     node_f, dof, seg_f, seg_i, brg_f, brg_i, mesh_f, mesh_i, trq_f, trq_i, par_f, par_i, mesh_mode = P
     n = node_f.shape[0]
     for i in range(f.shape[0]):
         f[i] = 0.0
-    # elastic centreline w_i = u_i - rho_i e(phi_i + psi_i) and its rate; angles of the offsets
+    # elastic centreline w_i = u_i - rho_i e(phi_i + psi_i) and its rate; angles of the offsets.
+    # cos/sin of phi_i are carried along each shaft from node to node: phi_i - phi_(i-1) is
+    # the twist of one segment (well below 0.01 rad), so the rotation by it is a short Taylor
+    # series exact to round-off; a fresh sin/cos is taken at each shaft's first node.
+    c = 1.0
+    sn = 0.0
+    phi_prev = 0.0
+    w_prev = math.nan
     for i in range(n):
         ix = dof[i, 0]
         iy = dof[i, 1]
@@ -46,23 +53,32 @@ def forces(t, q, qd, P, W, f, mo):
         W[i, _WY] = q[iy]
         W[i, _WDX] = qd[ix]
         W[i, _WDY] = qd[iy]
-        if rho != 0.0 or e != 0.0:
-            phi = node_f[i, 6] * t + q[it]
+        omega = node_f[i, 6]
+        phi = omega * t + q[it]
+        x = phi - phi_prev
+        if omega == w_prev and abs(x) < 0.01:
+            x2 = x * x
+            sx = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)))
+            cx = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)))
+            c, sn = c * cx - sn * sx, sn * cx + c * sx
+        else:
             c = math.cos(phi)
             sn = math.sin(phi)
-            if rho != 0.0:
-                phid = node_f[i, 6] + qd[it]
-                ca = c * node_f[i, 7] - sn * node_f[i, 8]
-                sa = sn * node_f[i, 7] + c * node_f[i, 8]
-                W[i, _CB] = ca
-                W[i, _SB] = sa
-                W[i, _WX] -= rho * ca
-                W[i, _WY] -= rho * sa
-                W[i, _WDX] += rho * phid * sa
-                W[i, _WDY] -= rho * phid * ca
-            if e != 0.0:
-                W[i, _CE] = c * node_f[i, 9] - sn * node_f[i, 10]
-                W[i, _SE] = sn * node_f[i, 9] + c * node_f[i, 10]
+        phi_prev = phi
+        w_prev = omega
+        if rho != 0.0:
+            phid = omega + qd[it]
+            ca = c * node_f[i, 7] - sn * node_f[i, 8]
+            sa = sn * node_f[i, 7] + c * node_f[i, 8]
+            W[i, _CB] = ca
+            W[i, _SB] = sa
+            W[i, _WX] -= rho * ca
+            W[i, _WY] -= rho * sa
+            W[i, _WDX] += rho * phid * sa
+            W[i, _WDY] -= rho * phid * ca
+        if e != 0.0:
+            W[i, _CE] = c * node_f[i, 9] - sn * node_f[i, 10]
+            W[i, _SE] = sn * node_f[i, 9] + c * node_f[i, 10]
     # shaft segments
     for s in range(seg_i.shape[0]):
         j = seg_i[s, 0]
@@ -127,7 +143,7 @@ def forces(t, q, qd, P, W, f, mo):
             f[dof[nb, 2]] -= sf * mesh_f[k, MF_RBB]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def accelerations(qd, f, P, W, acc):
     """Solve the per-node 3x3 mass matrices in closed form (MODEL.md section 7).
 
@@ -160,7 +176,7 @@ def accelerations(qd, f, P, W, acc):
             acc[it] = 0.0 if i == held else f[it] / J
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(t, y, dy, P, W, f, mo):
     """dy/dt of the first-order state y = [q, qd]."""
     nd = y.shape[0] // 2
@@ -172,7 +188,7 @@ def rhs(t, y, dy, P, W, f, mo):
     accelerations(qd, f, P, W, dy[nd:])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
     """Write sample ``k`` from the state and the mesh outputs ``mo`` of an evaluation at that state."""
     nd = y.shape[0] // 2
@@ -192,7 +208,7 @@ def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
         out_brg[k, b, 1] = brg_f[b, 1] * y[iy] + brg_f[b, 3] * y[nd + iy]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def record(t, y, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
     """Evaluate the state at (t, y) and write the outputs of sample ``k``."""
     nd = y.shape[0] // 2

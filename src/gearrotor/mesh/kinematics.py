@@ -33,12 +33,12 @@ MO_DTE, MO_TE, MO_B, MO_F, MO_K, MO_CONTACT, MO_L, MO_ALPHA, MO_S, MO_NX, MO_NY,
 N_MO = 12
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _inv(x):
     return math.tan(x) - x
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, mode, out):
     """Evaluate one mesh; write the quantities ``MO_*`` into ``out``.
 
@@ -184,7 +184,7 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, mode, out):
     out[MO_DTED] = deltad
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def next_switch(mf, mi, t, q, qd, node_omega, dof):
     """Predicted time (s) of the next change of the rectangular stiffness of a mesh after ``t``.
 
@@ -210,7 +210,7 @@ def new_output_row() -> np.ndarray:
     return np.zeros(N_MO)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mode_ahead(mf, mi, t, q, qd, node_omega, dof, ahead):
     """Stiffness mode (``MODE_SINGLE`` or ``MODE_DOUBLE``) predicted ``ahead`` seconds after ``t``."""
     na = mi[MI_NODE_A]
