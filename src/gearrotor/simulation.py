@@ -91,6 +91,14 @@ class Simulation:
     def __init__(self, system: System, options: SimulationOptions | None = None):
         self.system = system.validate()
         self.options = options or SimulationOptions()
+        d = system.drive
+        t_end = self.options.transient + self.options.duration
+        if d.speed_ramp < 0 and d.input_speed + d.speed_ramp * t_end <= 0:
+            raise ConfigError(
+                "drive.speed_ramp",
+                f"the nominal input speed would reach zero at t = {-d.input_speed / d.speed_ramp:.4g} s, before the end "
+                f"of the run ({t_end:.4g} s): expected a run-down that stays above zero speed",
+            )
         self.assembly: Assembly = assemble(system)
         self._q0: np.ndarray | None = None
         self._frequencies: np.ndarray | None = None

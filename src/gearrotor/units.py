@@ -24,6 +24,7 @@ SI_UNITS: dict[str, str] = {
     "inertia": "kg*m**2",
     "angle": "rad",
     "speed": "rad/s",
+    "angular_acceleration": "rad/s**2",
     "time": "s",
     "frequency": "Hz",
     "stiffness": "N/m",

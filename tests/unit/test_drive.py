@@ -50,3 +50,54 @@ def test_default_step_follows_a_stiff_motor_damper():
     assert sim.largest_rate == pytest.approx(rate, rel=0.05)
     assert sim.dt * sim.largest_rate < 2.78  # inside RK4's stability region
     sim.run()
+
+
+def test_a_nominal_speed_ramp_is_only_a_change_of_coordinates_under_the_torque_law():
+    """phi = omega t + alpha t^2/2 + theta: with free (torque-driven) rotation the physical motion
+    must not depend on the ramp chosen for the nominal angle (this checks the alpha terms of the
+    equations of motion, eccentricity couplings included)."""
+    base = gr.presets.paper(bow={"pinion_shaft": 0.05e-3, "gear_shaft": 0.03e-3})
+    base = replace(base, eccentricities=(gr.Eccentricity(16, 30e-6, 0.5), gr.Eccentricity(3, 20e-6, 2.0)))
+    opts = gr.SimulationOptions(transient=0.0, duration=0.02, sample_dt=5e-6)
+    plain = gr.simulate(base, opts).ds
+    ramp = 400.0  # rad/s^2
+    ramped = gr.simulate(replace(base, drive=replace(base.drive, speed_ramp=ramp)), opts).ds
+    t = plain["time"].values
+    phi_plain = plain["nominal_speed"].values * t[:, None] + plain["theta"].values
+    phi_ramped = (ramped["nominal_speed"].values * t[:, None] + 0.5 * ramped["nominal_acceleration"].values * t[:, None] ** 2
+                  + ramped["theta"].values)  # fmt: skip
+    np.testing.assert_allclose(phi_ramped, phi_plain, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ramped["dte"].values, plain["dte"].values, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(ramped["x"].values, plain["x"].values, rtol=0, atol=1e-11)
+
+
+def test_speed_law_follows_the_ramp():
+    s = gr.presets.paper()
+    ramp = -gr.rpm(1000) / 0.1  # 2000 -> 1000 rpm over 0.1 s
+    sim = replace(s, drive=replace(s.drive, law="speed", speed_ramp=ramp))
+    r = gr.simulate(sim, gr.SimulationOptions(transient=0.0, duration=0.1, sample_dt=10e-6)).ds
+    t = r["time"].values
+    assert np.all(r["theta"].sel(node=1).values == 0.0)
+    # the mesh position advances at z_a omega(t) / 2 pi: count the mesh cycles
+    s_pos = np.unwrap(r["mesh_position"].isel(mesh=0).values * 2 * np.pi) / (2 * np.pi)
+    expected = 25 * (gr.rpm(2000) * t[-1] + 0.5 * ramp * t[-1] ** 2) / (2 * np.pi)
+    assert s_pos[-1] - s_pos[0] == pytest.approx(expected, rel=1e-3)
+    with pytest.raises(gr.ConfigError, match="speed_ramp"):
+        gr.simulate(sim, gr.SimulationOptions(transient=0.0, duration=0.3))
+
+
+def test_static_transmission_error_appears_in_the_rotational_te():
+    """Quasi-static, constant mesh stiffness: delta - b = F/k is constant, so TE = const + e_s(s),
+    the constant being the TE of the same gears without e_s."""
+    s = gr.presets.paper()
+    m = replace(s.meshes[0], k_single=3.6e8, k_double=3.6e8, static_te=((2e-6, 0.3), (0.5e-6, -1.0)))
+    slow = replace(s, meshes=(m,), drive=replace(s.drive, law="speed", input_speed=gr.rpm(10)), gravity=0.0)
+    r = gr.simulate(slow, gr.SimulationOptions(transient=0.0, duration=0.06, sample_dt=1e-4)).ds
+    s_pos = r["mesh_position"].isel(mesh=0).values
+    e_s = 2e-6 * np.cos(2 * np.pi * s_pos + 0.3) + 0.5e-6 * np.cos(4 * np.pi * s_pos - 1.0)
+    te = r["te"].isel(mesh=0).values
+    resid = te - e_s
+    assert np.ptp(resid[100:]) < 0.01 * np.ptp(e_s)
+    plain = gr.simulate(replace(slow, meshes=(replace(m, static_te=()),)),
+                        gr.SimulationOptions(transient=0.0, duration=0.06, sample_dt=1e-4)).ds  # fmt: skip
+    assert np.mean(resid[100:]) == pytest.approx(float(plain["te"].isel(mesh=0)[100:].mean()), rel=1e-3)

@@ -35,7 +35,7 @@ def test_closed_form_mass_inverse_matches_a_3x3_solve():
     P = asm.params()
     forces(t, q, qd, P, W, f, mo)
     acc = np.empty(asm.n_dof)
-    accelerations(qd, f, P, W, acc)
+    accelerations(t, qd, f, P, W, acc)
     for i in range(asm.n_nodes):
         m, J, e, chi = asm.node_f[i, [NF_M, NF_J, NF_E, NF_CHI]]
         ix, iy, it = asm.dof[i]

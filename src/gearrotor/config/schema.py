@@ -211,10 +211,23 @@ def _mesh(t: _Table, k: int) -> Mesh:
         contact_ratio=eps_v,
         gamma0=t.quantity("gamma0", "angle", 0.0),
         mesh_phase=t.quantity("mesh_phase", "dimensionless", 0.0),
+        static_te=_static_te(t),
         name=t.string("name", f"mesh{k + 1}"),
     )
     t.finish()
     return m
+
+
+def _static_te(t: _Table) -> tuple[tuple[float, float], ...]:
+    amps = t.raw("static_te_amplitudes", [])
+    phases = t.raw("static_te_phases", [])
+    if not isinstance(amps, list) or not isinstance(phases, list):
+        raise ConfigError(t.field("static_te_amplitudes"), "expected lists: one amplitude (m) and one phase (rad) per mesh order")
+    if phases and len(phases) != len(amps):
+        raise ConfigError(t.field("static_te_phases"), f"expected one phase per amplitude ({len(amps)}), got {len(phases)}")
+    a = [to_si(v, "length", f"{t.field('static_te_amplitudes')}[{i}]") for i, v in enumerate(amps)]
+    ph = [to_si(v, "angle", f"{t.field('static_te_phases')}[{i}]") for i, v in enumerate(phases)] or [0.0] * len(a)
+    return tuple(zip(a, ph))
 
 
 def _bow(t: _Table) -> Bow:
@@ -253,6 +266,7 @@ def _drive(t: _Table) -> Drive:
         output_node=t.integer("output_node", None),
         output_torque=t.auto("output_torque", "torque"),
         motor_slope=t.quantity("motor_slope", "torsional_damping", 0.0),
+        speed_ramp=t.quantity("speed_ramp", "angular_acceleration", 0.0),
     )
     t.finish()
     return d

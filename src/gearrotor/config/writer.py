@@ -97,6 +97,9 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
               _line("backlash", m.backlash, "m, nominal half backlash b0"),
               _line("gamma0", m.gamma0, "rad, direction of the centre line from gear a to gear b"),
               _line("mesh_phase", m.mesh_phase, "mesh position s0 at zero angle (fraction of a mesh cycle)")]  # fmt: skip
+        if m.static_te:
+            L.append(_line("static_te_amplitudes", [a for a, _ in m.static_te], "m, static TE per mesh order 1, 2, ..."))
+            L.append(_line("static_te_phases", [p for _, p in m.static_te], "rad: e_s = sum A_k cos(2 pi k s + phase_k)"))
     for bw in system.bows:
         L += ["", "[[bow]]", _line("shaft", bw.shaft), _line("shape", bw.shape, "single-bend | double-bend | kink | custom"),
               _line("formulation", bw.formulation, "balanced (the paper's) | unbalanced (classical bowed rotor)")]  # fmt: skip
@@ -123,6 +126,7 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
         L.append(_line("output_torque", "auto" if d.output_torque is None else d.output_torque,
                        'N m, opposing the rotation; "auto" balances the input'))  # fmt: skip
     L.append(_line("motor_slope", d.motor_slope, "N m s/rad, for law = motor"))
+    L.append(_line("speed_ramp", d.speed_ramp, "rad/s^2, nominal speed = input_speed + speed_ramp * t"))
     so = options.solver
     L += ["", "[simulation]",
           _line("transient", options.transient, "s, simulated and discarded first"),

@@ -18,9 +18,10 @@ from ..mesh import kinematics as kin
 from ..model.bow import node_offsets
 from ..model.system import System
 
-# node float columns (the last four are cos/sin of psi and chi, kept for the kernel)
-NF_M, NF_J, NF_E, NF_CHI, NF_RHO, NF_PSI, NF_OMEGA, NF_CPSI, NF_SPSI, NF_CCHI, NF_SCHI = range(11)
-N_NF = 11
+# node float columns (cos/sin of psi and chi are kept for the kernel; alpha is the nominal
+# angular acceleration of a speed ramp)
+NF_M, NF_J, NF_E, NF_CHI, NF_RHO, NF_PSI, NF_OMEGA, NF_CPSI, NF_SPSI, NF_CCHI, NF_SCHI, NF_ALPHA = range(12)
+N_NF = 12
 # global float / int parameters
 PF_G = 0
 PI_HELD, PI_STATIC = 0, 1
@@ -32,8 +33,9 @@ class Assembly:
 
     Attributes
     ----------
-    node_f : (n, 11) float array
-        m, J, e, chi, rho, psi, omega of each node, and cos psi, sin psi, cos chi, sin chi.
+    node_f : (n, 12) float array
+        m, J, e, chi, rho, psi, omega of each node, cos psi, sin psi, cos chi, sin chi, and
+        the nominal angular acceleration alpha (rad/s^2).
     dof : (n, 3) int array
         Indices of x, y, theta of each node in the DOF vector.
     seg_f, seg_i : arrays
@@ -114,6 +116,7 @@ def assemble(system: System) -> Assembly:
     for si, shaft in enumerate(system.shafts):
         first = system.shaft_first_node[si] - 1
         node_f[first : first + shaft.n_nodes, NF_OMEGA] = system.shaft_speeds[si]
+        node_f[first : first + shaft.n_nodes, NF_ALPHA] = system.shaft_accelerations[si]
         mat = shaft.material
         for j, (l, d, di) in enumerate(zip(shaft.segment_lengths, shaft.outer_diameters, shaft.inner_diameters)):
             area = math.pi * (d * d - di * di) / 4.0
@@ -188,6 +191,10 @@ def assemble(system: System) -> Assembly:
         row[kin.MF_CMEAN] = 2 * m.damping_ratio * math.sqrt(k_mean * m_e)
         row[kin.MF_N0X] = math.cos(m.gamma0 + geo.sigma * (math.pi / 2 - geo.pressure_angle))
         row[kin.MF_N0Y] = math.sin(m.gamma0 + geo.sigma * (math.pi / 2 - geo.pressure_angle))
+        row[kin.MF_NES] = len(m.static_te)
+        for h, (amp, phase) in enumerate(m.static_te):
+            row[kin.MF_ES + 2 * h] = amp
+            row[kin.MF_ES + 2 * h + 1] = phase
         mesh_i[k] = [ga.node - 1, gb.node - 1, kin.KINEMATICS_CODE[m.kinematics]]
 
     d = system.drive

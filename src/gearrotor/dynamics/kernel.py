@@ -34,13 +34,12 @@ def forces(t, q, qd, P, W, f, mo):
     for i in range(f.shape[0]):
         f[i] = 0.0
     # elastic centreline w_i = u_i - rho_i e(phi_i + psi_i) and its rate; angles of the offsets.
-    # cos/sin of phi_i are carried along each shaft from node to node: phi_i - phi_(i-1) is
-    # the twist of one segment (well below 0.01 rad), so the rotation by it is a short Taylor
-    # series exact to round-off; a fresh sin/cos is taken at each shaft's first node.
+    # cos/sin of phi_i are carried from node to node: along a shaft phi_i - phi_(i-1) is the
+    # twist of one segment (well below 0.01 rad), so the rotation by it is a short Taylor
+    # series exact to round-off; a fresh sin/cos is taken whenever the step is larger.
     c = 1.0
     sn = 0.0
-    phi_prev = 0.0
-    w_prev = math.nan
+    phi_prev = math.inf
     for i in range(n):
         ix = dof[i, 0]
         iy = dof[i, 1]
@@ -53,10 +52,9 @@ def forces(t, q, qd, P, W, f, mo):
         W[i, _WY] = q[iy]
         W[i, _WDX] = qd[ix]
         W[i, _WDY] = qd[iy]
-        omega = node_f[i, 6]
-        phi = omega * t + q[it]
+        phi = node_f[i, 6] * t + 0.5 * node_f[i, 11] * t * t + q[it]
         x = phi - phi_prev
-        if omega == w_prev and abs(x) < 0.01:
+        if abs(x) < 0.01:
             x2 = x * x
             sx = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)))
             cx = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)))
@@ -65,9 +63,8 @@ def forces(t, q, qd, P, W, f, mo):
             c = math.cos(phi)
             sn = math.sin(phi)
         phi_prev = phi
-        w_prev = omega
         if rho != 0.0:
-            phid = omega + qd[it]
+            phid = node_f[i, 6] + node_f[i, 11] * t + qd[it]
             ca = c * node_f[i, 7] - sn * node_f[i, 8]
             sa = sn * node_f[i, 7] + c * node_f[i, 8]
             W[i, _CB] = ca
@@ -127,7 +124,7 @@ def forces(t, q, qd, P, W, f, mo):
     # meshes
     static_mode = par_i[1]
     for k in range(mesh_i.shape[0]):
-        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f[:, 6], dof, static_mode, mesh_mode[k], mo[k])
+        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f, dof, static_mode, mesh_mode[k], mo[k])
         F = mo[k, MO_F]
         if F != 0.0:
             na = mesh_i[k, MI_NODE_A]
@@ -144,10 +141,13 @@ def forces(t, q, qd, P, W, f, mo):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def accelerations(qd, f, P, W, acc):
+def accelerations(t, qd, f, P, W, acc):
     """Solve the per-node 3x3 mass matrices in closed form (MODEL.md section 7).
 
-    Uses the eccentricity angles that :func:`forces` left in ``W`` for the same state.
+    Uses the eccentricity angles that :func:`forces` left in ``W`` for the same state. With a
+    nominal angular acceleration alpha (a speed ramp) phi'' = alpha + theta'', which moves
+    (J + m e^2) alpha to the right-hand side of the rotation and m e alpha (sin a, -cos a) to
+    the lateral ones.
     """
     node_f, dof = P[0], P[1]
     held = P[11][0]
@@ -159,21 +159,23 @@ def accelerations(qd, f, P, W, acc):
         m = node_f[i, 0]
         J = node_f[i, 1]
         e = node_f[i, 2]
+        alpha = node_f[i, 11]
         if e != 0.0:
-            phid = node_f[i, 6] + qd[it]
+            phid = node_f[i, 6] + alpha * t + qd[it]
             ca = W[i, _CE]
             sa = W[i, _SE]
             mew2 = m * e * phid * phid
-            fxp = f[ix] + mew2 * ca
-            fyp = f[iy] + mew2 * sa
-            thdd = 0.0 if i == held else (f[it] + e * (sa * fxp - ca * fyp)) / J
+            fxp = f[ix] + mew2 * ca + m * e * alpha * sa
+            fyp = f[iy] + mew2 * sa - m * e * alpha * ca
+            fth = f[it] - (J + m * e * e) * alpha
+            thdd = 0.0 if i == held else (fth + e * (sa * fxp - ca * fyp)) / J
             acc[ix] = (fxp + m * e * sa * thdd) / m
             acc[iy] = (fyp - m * e * ca * thdd) / m
             acc[it] = thdd
         else:
             acc[ix] = f[ix] / m
             acc[iy] = f[iy] / m
-            acc[it] = 0.0 if i == held else f[it] / J
+            acc[it] = 0.0 if i == held else f[it] / J - alpha
 
 
 @njit(cache=True, error_model="numpy")
@@ -185,7 +187,7 @@ def rhs(t, y, dy, P, W, f, mo):
     forces(t, q, qd, P, W, f, mo)
     for i in range(nd):
         dy[i] = qd[i]
-    accelerations(qd, f, P, W, dy[nd:])
+    accelerations(t, qd, f, P, W, dy[nd:])
 
 
 @njit(cache=True, error_model="numpy")

@@ -20,7 +20,13 @@ KINEMATICS_CODE = {"involute": 0, "paper": 1, "linear": 2}
 MF_RBA, MF_RBB, MF_L0, MF_GAMMA0, MF_ALPHA0, MF_B0, MF_ZA, MF_EPS = 0, 1, 2, 3, 4, 5, 6, 7
 MF_KS, MF_KD, MF_CS, MF_CD, MF_S0, MF_SIGMA, MF_R, MF_INV0, MF_KMEAN, MF_CMEAN = range(8, 18)
 MF_N0X, MF_N0Y = 18, 19  # fixed line of action of the `linear` kinematics
-N_MF = 20
+MF_NES = 20  # number of harmonics of the static transmission error
+MF_ES = 21  # static transmission error: amplitude, phase of mesh harmonics 1..N_ES
+N_ES = 8
+N_MF = MF_ES + 2 * N_ES
+
+# node columns used here (see gearrotor.dynamics.assembly)
+_NF_OMEGA, _NF_ALPHA = 6, 11
 # int parameters of a mesh
 MI_NODE_A, MI_NODE_B, MI_KIN = 0, 1, 2
 N_MI = 3
@@ -39,7 +45,15 @@ def _inv(x):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, mode, out):
+def nominal_angle(node_f, i, t):
+    """Nominal angle (rad) and speed (rad/s) of node ``i`` at ``t``: omega t + alpha t^2 / 2."""
+    w = node_f[i, _NF_OMEGA]
+    a = node_f[i, _NF_ALPHA]
+    return w * t + 0.5 * a * t * t, w + a * t
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out):
     """Evaluate one mesh; write the quantities ``MO_*`` into ``out``.
 
     Parameters
@@ -50,8 +64,8 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, mode, out):
         Time (s).
     q, qd : 1-D arrays
         Displacements and velocities of all DOF (m, rad; m/s, rad/s).
-    node_omega : 1-D array
-        Nominal speed of each node's shaft (rad/s).
+    node_f : 2-D array
+        Node rows of the assembly (nominal speed and acceleration are read).
     dof : 2-D int array
         (node, 3) map to the x, y, theta DOF indices.
     static_mode : int
@@ -98,6 +112,22 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, mode, out):
     Ldot = cb * ddx + sb * ddy
     betad = (dx * ddy - dy * ddx) / (L * L)
 
+    # mesh position from the actual angle of gear a
+    phi0, w0 = nominal_angle(node_f, na, t)
+    s = sigma * mf[MF_ZA] * (phi0 + tha) / (2.0 * math.pi) + mf[MF_S0]
+    s = s - math.floor(s)
+    # static transmission error e_s(s) = sum_k A_k cos(2 pi k s + phase_k), and its rate
+    es = 0.0
+    esd = 0.0
+    n_es = int(mf[MF_NES])
+    if n_es > 0:
+        sdot = sigma * mf[MF_ZA] * (w0 + wa) / (2.0 * math.pi)
+        for h in range(n_es):
+            amp = mf[MF_ES + 2 * h]
+            if amp != 0.0:
+                arg = 2.0 * math.pi * (h + 1) * s + mf[MF_ES + 2 * h + 1]
+                es += amp * math.cos(arg)
+                esd -= amp * math.sin(arg) * 2.0 * math.pi * (h + 1) * sdot
     te = sigma * (r_ba * tha + r_bb * thb)
     ted = sigma * (r_ba * wa + r_bb * wb)
 
@@ -106,8 +136,8 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, mode, out):
         ndy = mf[MF_N0Y]
         ncx = ndx
         ncy = ndy
-        delta = (xa - xb) * ndx + (ya - yb) * ndy + te
-        deltad = (vxa - vxb) * ndx + (vya - vyb) * ndy + ted
+        delta = (xa - xb) * ndx + (ya - yb) * ndy + te - es
+        deltad = (vxa - vxb) * ndx + (vya - vyb) * ndy + ted - esd
         b = mf[MF_B0]
         bd = 0.0
         alpha = mf[MF_ALPHA0]
@@ -128,22 +158,18 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, mode, out):
             ncy = -sin_a * sb + sigma * cos_a * cb
             # beta - gamma0 in the frame of the nominal centre line (no wrap-around)
             rel_b = math.atan2(-sg * dx + cg * dy, cg * dx + sg * dy)
-            delta = te - sigma * R * rel_b
-            deltad = ted - sigma * R * betad
+            delta = te - sigma * R * rel_b - es
+            deltad = ted - sigma * R * betad - esd
         else:  # paper: projection on the current drive line, force along it on both flanks
             ncx = ndx
             ncy = ndy
             alphad = R * Ldot / (L * L * sin_a)
             angdd = betad - sigma * alphad
-            delta = (xa - xb) * ndx + (ya - yb) * ndy + te
+            delta = (xa - xb) * ndx + (ya - yb) * ndy + te - es
             deltad = (
-                (vxa - vxb) * ndx + (vya - vyb) * ndy + ((xa - xb) * (-ndy) + (ya - yb) * ndx) * angdd + ted
+                (vxa - vxb) * ndx + (vya - vyb) * ndy + ((xa - xb) * (-ndy) + (ya - yb) * ndx) * angdd + ted - esd
             )
 
-    # mesh position from the actual angle of gear a
-    phi_a = node_omega[na] * t + tha
-    s = sigma * mf[MF_ZA] * phi_a / (2.0 * math.pi) + mf[MF_S0]
-    s = s - math.floor(s)
     if static_mode == 1:
         km = mf[MF_KMEAN]
         cm = mf[MF_CMEAN]
@@ -185,7 +211,7 @@ def mesh_eval(mf, mi, t, q, qd, node_omega, dof, static_mode, mode, out):
 
 
 @njit(cache=True, error_model="numpy")
-def next_switch(mf, mi, t, q, qd, node_omega, dof):
+def next_switch(mf, mi, t, q, qd, node_f, dof):
     """Predicted time (s) of the next change of the rectangular stiffness of a mesh after ``t``.
 
     The mesh position advances at sigma z_a phi_a_dot / 2 pi; its next boundary (s = eps - 1 or
@@ -195,8 +221,9 @@ def next_switch(mf, mi, t, q, qd, node_omega, dof):
     na = mi[MI_NODE_A]
     it = dof[na, 2]
     scale = mf[MF_SIGMA] * mf[MF_ZA] / (2.0 * math.pi)
-    u = scale * (node_omega[na] * t + q[it]) + mf[MF_S0]
-    rate = scale * (node_omega[na] + qd[it])
+    phi0, w0 = nominal_angle(node_f, na, t)
+    u = scale * (phi0 + q[it]) + mf[MF_S0]
+    rate = scale * (w0 + qd[it])
     if rate <= 0.0:
         return math.inf
     s = u - math.floor(u)
@@ -211,11 +238,12 @@ def new_output_row() -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
-def mode_ahead(mf, mi, t, q, qd, node_omega, dof, ahead):
+def mode_ahead(mf, mi, t, q, qd, node_f, dof, ahead):
     """Stiffness mode (``MODE_SINGLE`` or ``MODE_DOUBLE``) predicted ``ahead`` seconds after ``t``."""
     na = mi[MI_NODE_A]
     it = dof[na, 2]
     scale = mf[MF_SIGMA] * mf[MF_ZA] / (2.0 * math.pi)
-    u = scale * (node_omega[na] * (t + ahead) + q[it] + qd[it] * ahead) + mf[MF_S0]
+    phi0, w0 = nominal_angle(node_f, na, t)
+    u = scale * (phi0 + q[it] + (w0 + qd[it]) * ahead) + mf[MF_S0]
     s = u - math.floor(u)
     return MODE_DOUBLE if s < mf[MF_EPS] - 1.0 else MODE_SINGLE

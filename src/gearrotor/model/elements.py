@@ -189,6 +189,10 @@ class Mesh:
         Angle of the line from gear a's centre to gear b's centre (rad).
     mesh_phase : float
         Mesh position s0 at zero gear angle (fraction of a mesh cycle, -).
+    static_te : tuple of (float, float)
+        Static (unloaded) transmission error e_s as harmonics of the mesh position s:
+        e_s = sum_k A_k cos(2 pi k s + phase_k), one (A_k (m), phase_k (rad)) per order
+        k = 1, 2, ... (at most 8); empty for none (the paper).
     name : str
         Unique name.
     """
@@ -203,6 +207,7 @@ class Mesh:
     contact_ratio: float | None = None
     gamma0: float = 0.0
     mesh_phase: float = 0.0
+    static_te: tuple[tuple[float, float], ...] = ()
     name: str = ""
 
     def mean_stiffness(self, contact_ratio: float) -> float:
@@ -296,6 +301,11 @@ class Drive:
         ``"torque"``, ``"motor"`` or ``"speed"``.
     motor_slope : float
         For ``"motor"``: c_d in T = T_in - c_d * (speed deviation) (N m s/rad).
+    speed_ramp : float
+        Nominal angular acceleration of the input shaft (rad/s^2): the nominal speed is
+        input_speed + speed_ramp * t (a run-up, or a run-down if negative). With the
+        ``speed`` law the input follows it exactly, with ``motor`` it is tracked through the
+        slope.
     """
 
     input_node: int
@@ -305,6 +315,7 @@ class Drive:
     output_torque: float | None = None
     law: str = "torque"
     motor_slope: float = 0.0
+    speed_ramp: float = 0.0
 
 
 def rpm(value: float) -> float:

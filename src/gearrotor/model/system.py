@@ -138,6 +138,12 @@ class System:
                 )
         return tuple(float(w) for w in speeds)  # type: ignore[arg-type]
 
+    @cached_property
+    def shaft_accelerations(self) -> tuple[float, ...]:
+        """Nominal angular acceleration of each shaft (rad/s^2): the input's ramp through the ratios."""
+        w_in = self.shaft_speeds[self.shaft_of_node(self.drive.input_node)]
+        return tuple(self.drive.speed_ramp * w / w_in for w in self.shaft_speeds)
+
     def mesh_geometry(self, mesh: Mesh) -> MeshGeometry:
         """Nominal geometry of ``mesh``."""
         ga, gb = self.gear(mesh.gear_a), self.gear(mesh.gear_b)
@@ -278,6 +284,7 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
     if d.output_torque is not None:
         _positive(d.output_torque, "drive.output_torque", "a torque >= 0 in N m", allow_zero=True)
     _positive(d.motor_slope, "drive.motor_slope", "a number >= 0 in N m s/rad", allow_zero=True)
+    _finite(d.speed_ramp, "drive.speed_ramp", "an angular acceleration in rad/s^2")
     _positive(sys.gravity, "gravity", "an acceleration >= 0 in m/s^2", allow_zero=True)
 
     mnames = [m.name for m in sys.meshes if m.name]
@@ -307,6 +314,11 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         _positive(m.damping_ratio, f"{p}.damping_ratio", "a number >= 0", allow_zero=True)
         _positive(m.backlash, f"{p}.backlash", "a half backlash >= 0 in m", allow_zero=True)
         _finite(m.gamma0, f"{p}.gamma0", "an angle in rad")
+        if len(m.static_te) > 8:
+            raise ConfigError(f"{p}.static_te_amplitudes", f"at most 8 mesh orders are supported, got {len(m.static_te)}")
+        for h, (amp, phase) in enumerate(m.static_te):
+            _finite(amp, f"{p}.static_te_amplitudes[{h}]", "an amplitude in m")
+            _finite(phase, f"{p}.static_te_phases[{h}]", "a phase in rad")
         _finite(m.mesh_phase, f"{p}.mesh_phase", "a fraction of a mesh cycle")
         if m.contact_ratio is not None:
             _finite(m.contact_ratio, f"{p}.contact_ratio", "a number in (1, 2) or None (from the geometry)")

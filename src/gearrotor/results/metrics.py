@@ -44,7 +44,8 @@ def mean_speed(ds: xr.Dataset, node: int) -> float:
     th = ds["theta"].sel(node=node).values
     t = ds["time"].values
     w0 = float(ds["nominal_speed"].sel(node=node))
-    return w0 + (th[-1] - th[0]) / (t[-1] - t[0])
+    a = float(ds["nominal_acceleration"].sel(node=node)) if "nominal_acceleration" in ds else 0.0
+    return w0 + a * 0.5 * (t[0] + t[-1]) + (th[-1] - th[0]) / (t[-1] - t[0])
 
 
 def summary(ds: xr.Dataset, mesh: int = 0) -> dict[str, float]:

@@ -79,6 +79,7 @@ class Result:
         data["bearing_fx"] = (("time", "bearing"), out.bearing[:, :, 0], {"units": "N", "long_name": "bearing load, x"})
         data["bearing_fy"] = (("time", "bearing"), out.bearing[:, :, 1], {"units": "N", "long_name": "bearing load, y"})
         data["nominal_speed"] = (("node",), asm.node_f[:, 6].copy(), {"units": "rad/s", "long_name": "nominal shaft speed"})
+        data["nominal_acceleration"] = (("node",), asm.node_f[:, 11].copy(), {"units": "rad/s^2", "long_name": "nominal angular acceleration (speed ramp)"})
         data["bow"] = (("node",), asm.node_f[:, 4].copy(), {"units": "m", "long_name": "bow radius rho"})
         data["bow_phase"] = (("node",), asm.node_f[:, 5].copy(), {"units": "rad"})
         data["eccentricity"] = (("node",), asm.node_f[:, 2].copy(), {"units": "m"})

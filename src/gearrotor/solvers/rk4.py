@@ -36,7 +36,7 @@ def earliest_switch(t, y, P):
     nd = y.shape[0] // 2
     ts = math.inf
     for m in range(P[7].shape[0]):
-        tm = next_switch(P[6][m], P[7][m], t, y[:nd], y[nd:], P[0][:, 6], P[1])
+        tm = next_switch(P[6][m], P[7][m], t, y[:nd], y[nd:], P[0], P[1])
         if tm < ts:
             ts = tm
     return ts
@@ -47,7 +47,7 @@ def freeze_modes(t, y, P, h):
     """Hold each mesh's stiffness at its predicted value over [t, t + h]."""
     nd = y.shape[0] // 2
     for m in range(P[7].shape[0]):
-        P[12][m] = mode_ahead(P[6][m], P[7][m], t, y[:nd], y[nd:], P[0][:, 6], P[1], 0.5 * h)
+        P[12][m] = mode_ahead(P[6][m], P[7][m], t, y[:nd], y[nd:], P[0], P[1], 0.5 * h)
 
 
 @njit(cache=True, error_model="numpy")
