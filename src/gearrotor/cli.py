@@ -21,6 +21,7 @@ from .errors import ConfigError, SimulationError
 from .model.elements import KINEMATICS
 from .model.presets import PAPER_CASES, PRESETS
 from .simulation import SimulationOptions
+from .studies.paper import PAPER_SAMPLE_DT
 
 _DEFAULT = SimulationOptions()
 
@@ -176,7 +177,7 @@ def main():
 @main.command(short_help="Run the paper's study: five bow cases, summary.csv and figures.")
 @_out_option("Folder for the results, summary.csv and the figures (created if missing).")
 @_kinematics_option
-@_time_options(_DEFAULT.duration, _DEFAULT.transient, _DEFAULT.sample_dt)
+@_time_options(_DEFAULT.duration, _DEFAULT.transient, PAPER_SAMPLE_DT)
 @click.option("--case", "cases", multiple=True, type=click.Choice(list(PAPER_CASES)),
               help="Run only this case (repeatable; default all five). A figure needs all its cases.")  # fmt: skip
 @_progress_option
@@ -273,6 +274,24 @@ def info(result_file):
     result, summary = _load_result(result_file)
     click.echo(_describe(result, result_file))
     click.echo(format_summary(summary))
+
+
+@main.command(short_help="Run the benchmark suite (speed, accuracy, sweep throughput, memory, start-up).")
+@click.option("--quick", is_flag=True, help="Short spans (seconds instead of minutes), same structure.")
+@click.option("--json", "json_file", type=click.Path(path_type=Path), default=None,
+              help="Write every figure, with the machine, the versions and the commit, to this JSON file.")
+def bench(quick, json_file):
+    """Measure gearrotor against a plain NumPy/SciPy baseline in the same run and print the ratios.
+
+    See docs/performance.md for what each figure means and the targets.
+    """
+    from .benchmarks.suite import report, run, write_json
+
+    res = run(quick=quick, log=lambda msg: click.echo(msg, err=True))
+    click.echo(report(res))
+    if json_file is not None:
+        write_json(res, json_file)
+        click.echo(f"wrote {json_file}")
 
 
 if __name__ == "__main__":  # pragma: no cover

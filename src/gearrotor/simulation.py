@@ -15,8 +15,8 @@ import numpy as np
 from .dynamics.assembly import Assembly, assemble
 from .dynamics.linear import largest_rate, natural_frequencies, static_equilibrium
 from .errors import ConfigError, SimulationError
-from .mesh.kinematics import N_MO
 from .model.system import System
+from .results.dataset import N_MESH_RECORDED
 from .solvers.base import SolverOptions, default_time_step, substeps
 from .dynamics.kernel import work_arrays
 
@@ -32,7 +32,9 @@ class SimulationOptions:
     duration : float
         Recorded steady-state time (s).
     sample_dt : float
-        Output interval (s).
+        Output interval (s). The default, 10 us (100 kHz, 120 samples per mesh period of
+        the paper preset), keeps the DTE peak-to-peak within 0.1 % of a 2.5 us sampling;
+        20 us, synchronous with the mesh, misses the peaks of the healthy case by 9 %.
     solver : SolverOptions
         Integrator and its step or tolerances.
     with_velocity : bool
@@ -41,7 +43,7 @@ class SimulationOptions:
 
     transient: float = 0.2
     duration: float = 0.36
-    sample_dt: float = 5e-6
+    sample_dt: float = 10e-6
     solver: SolverOptions = field(default_factory=SolverOptions)
     with_velocity: bool = False
 
@@ -68,10 +70,10 @@ class RunOutput:
     """Raw arrays of a run (SI), before they become a :class:`~gearrotor.results.Result`."""
 
     time: np.ndarray
-    q: np.ndarray
+    q: np.ndarray | None
     qd: np.ndarray | None
-    mesh: np.ndarray
-    bearing: np.ndarray
+    mesh: np.ndarray | None
+    bearing: np.ndarray | None
     y_end: np.ndarray
     dt: float | None
     stats: dict
@@ -144,10 +146,14 @@ class Simulation:
         return y0
 
     # ------------------------------------------------------------------ run
-    def run(self, progress: Callable[[float], None] | None = None, y0: np.ndarray | None = None, t0: float = 0.0) -> RunOutput:
+    def run(self, progress: Callable[[float], None] | None = None, y0: np.ndarray | None = None, t0: float = 0.0,
+            sink=None) -> RunOutput:  # fmt: skip
         """Integrate: discard ``transient``, then record ``duration``.
 
         ``progress`` is called with the simulated time advanced since the last call (s).
+        ``sink`` (e.g. a :class:`~gearrotor.results.store.NetCDFStore`) receives each chunk of
+        samples through ``sink.write(time, q, qd, mesh, bearing)``; the run then keeps only
+        one chunk in memory and returns no sample arrays.
         """
         from .solvers.dopri5 import dopri5_samples
         from .solvers.rk4 import rk4_samples
@@ -167,14 +173,17 @@ class Simulation:
 
         n_rec = opt.n_samples
         n_tr = int(round(opt.transient / opt.sample_dt))
-        out_q = np.empty((n_rec, nd))
-        out_qd = np.empty((n_rec, nd)) if opt.with_velocity else np.empty((0, nd))
-        out_mesh = np.empty((n_rec, max(nm, 1), N_MO))
-        out_brg = np.empty((n_rec, nb, 2))
-        dummy = (np.empty((1, nd)), np.empty((1, nd)), np.empty((1, max(nm, 1), N_MO)), np.empty((1, nb, 2)))
         chunk = max(1, int(round(0.005 / opt.sample_dt)))
+        n_buf = min(chunk, n_rec) if sink is not None else n_rec
+        out_q = np.empty((n_buf, nd))
+        out_qd = np.empty((n_buf, nd)) if opt.with_velocity else np.empty((0, nd))
+        out_mesh = np.empty((n_buf, max(nm, 1), N_MESH_RECORDED))
+        out_brg = np.empty((n_buf, nb, 2))
+        dummy = (np.empty((1, nd)), np.empty((1, nd)), np.empty((1, max(nm, 1), N_MESH_RECORDED)), np.empty((1, nb, 2)))
 
         def advance(t_start, k0, count, record_on):
+            if sink is not None:
+                k0 = 0
             if record_on:
                 bufs = (out_q[k0 : k0 + count], out_qd[k0 : k0 + count] if opt.with_velocity else dummy[1],
                         out_mesh[k0 : k0 + count], out_brg[k0 : k0 + count])  # fmt: skip
@@ -199,17 +208,22 @@ class Simulation:
             while k < phase_samples:
                 count = min(chunk, phase_samples - k)
                 advance(t, k, count, record_on)
+                if record_on and sink is not None:
+                    times = t0 + (n_tr + k + np.arange(count)) * opt.sample_dt
+                    sink.write(times, out_q[:count], out_qd[:count] if opt.with_velocity else None,
+                               out_mesh[:count, :nm], out_brg[:count])  # fmt: skip
                 t = t + count * opt.sample_dt
                 k += count
                 if progress is not None:
                     progress(count * opt.sample_dt)
-        t_rec0 = t0 + n_tr * opt.sample_dt
-        time = t_rec0 + np.arange(n_rec) * opt.sample_dt
+        time = t0 + (n_tr + np.arange(n_rec)) * opt.sample_dt
         st = {"method": method}
         if method == "rk4":
             st.update(dt=dt, steps=int(stats[0]), split_steps=int(stats[1]), rhs_evaluations=int(stats[2]))
         else:
             st.update(steps=int(stats[0]), rejected=int(stats[1]), rhs_evaluations=int(stats[2]))
+        if sink is not None:
+            return RunOutput(time, None, None, None, None, y.copy(), dt, st)
         return RunOutput(time, out_q, out_qd if opt.with_velocity else None, out_mesh[:, :nm], out_brg, y.copy(), dt, st)
 
     def _divergence_message(self, t_fail: float, dt: float | None) -> str:
@@ -226,7 +240,8 @@ class Simulation:
                 "solver = 'dopri5')")  # fmt: skip
 
 
-def simulate(system: System, options: SimulationOptions | None = None, *, progress: bool = False, **kwargs):
+def simulate(system: System, options: SimulationOptions | None = None, *, progress: bool = False,
+             store: str | None = None, **kwargs):  # fmt: skip
     """Simulate ``system`` and return its steady-state :class:`~gearrotor.results.Result`.
 
     Parameters
@@ -238,6 +253,9 @@ def simulate(system: System, options: SimulationOptions | None = None, *, progre
         ``sample_dt``, ``with_velocity``) override its fields.
     progress : bool
         Show a progress bar (tqdm).
+    store : path-like, optional
+        Stream the samples to this netCDF file as they are computed (memory stays bounded
+        whatever the duration) and return a lazily loaded result over it.
     """
     from .results.result import Result
 
@@ -248,13 +266,26 @@ def simulate(system: System, options: SimulationOptions | None = None, *, progre
             raise TypeError(f"simulate() got unexpected keyword arguments {sorted(unknown)}")
         options = replace(options, **kwargs)
     sim = Simulation(system, options)
-    if progress:
-        from tqdm.auto import tqdm
+    sink = None
+    if store is not None:
+        from .results.store import NetCDFStore
 
-        total = options.transient + options.duration
-        with tqdm(total=round(total, 6), unit="s sim", desc=system.name or "simulate", leave=False,
-                  bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}]") as bar:  # fmt: skip
-            out = sim.run(progress=lambda dt: bar.update(dt))
-    else:
-        out = sim.run()
+        sink = NetCDFStore(store, sim)
+    try:
+        if progress:
+            from tqdm.auto import tqdm
+
+            total = options.transient + options.duration
+            with tqdm(total=round(total, 6), unit="s sim", desc=system.name or "simulate", leave=False,
+                      bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}]") as bar:  # fmt: skip
+                out = sim.run(progress=lambda dt: bar.update(dt), sink=sink)
+        else:
+            out = sim.run(sink=sink)
+    except BaseException:
+        if sink is not None:
+            sink.abort()
+        raise
+    if sink is not None:
+        sink.close(out.stats)
+        return Result.load(store, lazy=True)
     return Result.from_run(sim, out)

@@ -283,7 +283,7 @@ def _simulation(t: _Table) -> SimulationOptions:
     opt = SimulationOptions(
         transient=t.quantity("transient", "time", 0.2),
         duration=t.quantity("duration", "time", 0.36),
-        sample_dt=t.quantity("sample_dt", "time", 5e-6),
+        sample_dt=t.quantity("sample_dt", "time", SimulationOptions.sample_dt),
         solver=solver,
         with_velocity=t.boolean("with_velocity", False),
     )

@@ -200,7 +200,7 @@ def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
         for i in range(nd):
             out_qd[k, i] = y[nd + i]
     for m in range(P[7].shape[0]):
-        for j in range(N_MO):
+        for j in range(out_mesh.shape[2]):
             out_mesh[k, m, j] = mo[m, j]
     brg_f, brg_i, dof = P[4], P[5], P[1]
     for b in range(brg_i.shape[0]):

@@ -86,13 +86,18 @@ def paper_case(case: str, kinematics: str = "involute") -> System:
     return replace(paper(kinematics=kinematics, bow=PAPER_CASES[case]), name=f"paper {case}").validate()
 
 
+#: Output interval of the paper study (s): 5 us, to resolve the DTE peaks as the reference's
+#: 2.5 us does (peak-to-peak within 0.1 %), with half its file size.
+PAPER_SAMPLE_DT = 5e-6
+
+
 def run_paper_study(
     out_dir: str | os.PathLike,
     *,
     kinematics: str = "involute",
     duration: float = 0.36,
     transient: float = 0.2,
-    sample_dt: float = 5e-6,
+    sample_dt: float = PAPER_SAMPLE_DT,
     progress: bool = False,
     cases: Sequence[str] | None = None,
     figures: bool = True,

@@ -1,0 +1,120 @@
+"""The layout of a result dataset: which variables, dims, units (MODEL.md section 9).
+
+:func:`time_variables` turns the raw sample arrays of a run (or of one chunk of it) into named
+variables without copying them where the DOF layout allows; :func:`static_parts` gives the
+coordinates, per-node and per-mesh variables and attributes that do not depend on time. Both
+the in-memory :class:`~gearrotor.results.Result` and the streamed netCDF store use them.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import xarray as xr
+
+from ..mesh import kinematics as mk
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..dynamics.assembly import Assembly
+    from ..simulation import RunOutput, Simulation
+
+#: Mesh variables: column of the kernel's mesh outputs, unit, description.
+MESH_VARIABLES = {
+    "dte": (mk.MO_DTE, "m", "dynamic transmission error delta along the line of action (backlash included)"),
+    "te": (mk.MO_TE, "m", "rotational transmission error sigma (r_ba theta_a + r_bb theta_b)"),
+    "backlash": (mk.MO_B, "m", "dynamic half backlash b"),
+    "mesh_force": (mk.MO_F, "N", "mesh force along the line of action"),
+    "mesh_stiffness": (mk.MO_K, "N/m", "mesh stiffness k_m"),
+    "contact": (mk.MO_CONTACT, "1", "contact state: +1 drive flank, 0 separated, -1 back flank"),
+    "center_distance": (mk.MO_L, "m", "instantaneous centre distance L"),
+    "pressure_angle": (mk.MO_ALPHA, "rad", "operating pressure angle alpha"),
+    "mesh_position": (mk.MO_S, "1", "mesh position s in [0, 1)"),
+}
+#: Number of mesh output columns recorded (the first ones of ``MO_*``).
+N_MESH_RECORDED = max(col for col, _, _ in MESH_VARIABLES.values()) + 1
+
+NODE_VARIABLES = {
+    "x": (0, "m", "horizontal displacement of the geometric centre"),
+    "y": (1, "m", "vertical displacement of the geometric centre"),
+    "theta": (2, "rad", "rotation deviation from the nominal angle"),
+}
+
+
+def _node_columns(values: np.ndarray, dof: np.ndarray, c: int) -> np.ndarray:
+    """Column c of every node: a strided view for the standard node-major layout, else a copy."""
+    n_nodes = dof.shape[0]
+    if values.shape[1] == 3 * n_nodes and np.array_equal(dof.ravel(), np.arange(3 * n_nodes)):
+        return values.reshape(values.shape[0], n_nodes, 3)[:, :, c]
+    return values[:, dof[:, c]]
+
+
+def time_variables(asm: "Assembly", q, qd, mesh, bearing) -> dict[str, Any]:
+    """The time-dependent variables of a block of samples, as (dims, data, attrs) tuples."""
+    data: dict[str, Any] = {}
+    for name, (col, unit, desc) in MESH_VARIABLES.items():
+        arr = mesh[:, :, col]
+        if name == "contact":
+            arr = arr.astype(np.int8)
+        data[name] = (("time", "mesh"), arr, {"units": unit, "long_name": desc})
+    for name, (c, unit, desc) in NODE_VARIABLES.items():
+        data[name] = (("time", "node"), _node_columns(q, asm.dof, c), {"units": unit, "long_name": desc})
+        if qd is not None:
+            data[name + "dot"] = (("time", "node"), _node_columns(qd, asm.dof, c), {"units": unit + "/s"})
+    data["bearing_fx"] = (("time", "bearing"), bearing[:, :, 0], {"units": "N", "long_name": "bearing load, x"})
+    data["bearing_fy"] = (("time", "bearing"), bearing[:, :, 1], {"units": "N", "long_name": "bearing load, y"})
+    return data
+
+
+def static_parts(sim: "Simulation", stats: dict) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """(variables, coordinates without time, attributes) that do not depend on time."""
+    from .. import __version__
+    from ..config import dumps
+
+    system = sim.system
+    asm = sim.assembly
+    nf = asm.node_f
+    geo = [system.mesh_geometry(m) for m in system.meshes]
+    data: dict[str, Any] = {
+        "nominal_speed": (("node",), nf[:, 6].copy(), {"units": "rad/s", "long_name": "nominal shaft speed"}),
+        "nominal_acceleration": (("node",), nf[:, 11].copy(),
+                                 {"units": "rad/s^2", "long_name": "nominal angular acceleration (speed ramp)"}),
+        "bow": (("node",), nf[:, 4].copy(), {"units": "m", "long_name": "bow radius rho"}),
+        "bow_phase": (("node",), nf[:, 5].copy(), {"units": "rad"}),
+        "eccentricity": (("node",), nf[:, 2].copy(), {"units": "m"}),
+        "eccentricity_phase": (("node",), nf[:, 3].copy(), {"units": "rad"}),
+        "mesh_node_a": (("mesh",), asm.mesh_i[:, 0] + 1),
+        "mesh_node_b": (("mesh",), asm.mesh_i[:, 1] + 1),
+        "mesh_teeth_a": (("mesh",), np.array([system.gear(m.gear_a).teeth for m in system.meshes], dtype=int)),
+        "mesh_teeth_b": (("mesh",), np.array([system.gear(m.gear_b).teeth for m in system.meshes], dtype=int)),
+        "mesh_frequency": (("mesh",), np.array([g.mesh_frequency for g in geo]),
+                           {"units": "Hz", "long_name": "nominal mesh frequency"}),
+        "contact_ratio": (("mesh",), np.array([g.contact_ratio for g in geo])),
+    }  # fmt: skip
+    coords = {
+        "node": ("node", np.arange(1, system.n_nodes + 1)),
+        "mesh": ("mesh", [m.name or f"mesh{k + 1}" for k, m in enumerate(system.meshes)]),
+        "bearing": ("bearing", np.array([b.node for b in system.bearings], dtype=int), {"long_name": "bearing node"}),
+    }
+    attrs = {
+        "title": f"gearrotor simulation of {system.name or 'a system'}",
+        "gearrotor_version": __version__,
+        "config": dumps(system, sim.options),
+        "kinematics": ",".join(m.kinematics for m in system.meshes),
+        "solver": stats.get("method", ""),
+        "dt": float(stats.get("dt") or 0.0),
+        "rhs_evaluations": int(stats.get("rhs_evaluations", 0)),
+        "transient": sim.options.transient,
+    }
+    if any(m.kinematics == "paper" for m in system.meshes):
+        attrs["note"] = "mesh kinematics 'paper': the seed's equations as printed (not conservative)"
+    return data, coords, attrs
+
+
+def build_dataset(sim: "Simulation", out: "RunOutput") -> xr.Dataset:
+    """The in-memory dataset of a run (its sample arrays are wrapped, not copied)."""
+    data = time_variables(sim.assembly, out.q, out.qd, out.mesh, out.bearing)
+    static, coords, attrs = static_parts(sim, out.stats)
+    data.update(static)
+    coords["time"] = ("time", out.time, {"units": "s"})
+    return xr.Dataset(data, coords=coords, attrs=attrs)
