@@ -217,7 +217,8 @@ def simulate(config_file, out, duration, transient, sample_dt, no_progress):
     """Simulate the system of CONFIG.toml and write DIR/result.nc.
 
     CONFIG.toml is a configuration as written by 'gearrotor config'. The options override its
-    [simulation] table. Prints the summary metrics (lengths in µm).
+    [simulation] table. The samples are streamed to the file as they are computed, so memory
+    does not grow with the duration. Prints the summary metrics (lengths in µm).
     """
     from .simulation import simulate as run
     from .studies.tables import format_summary
@@ -228,8 +229,10 @@ def simulate(config_file, out, duration, transient, sample_dt, no_progress):
     options = replace(options, **overrides)  # validated here, before anything runs
     _ready_out(out)
     t0 = time.perf_counter()
-    result = run(system, options, progress=not no_progress)
-    path = result.save(out / "result.nc")
+    path = out / "result.nc"
+    # streamed to a temporary file and renamed at the end: flat memory for long records, and
+    # an interrupted run never replaces an earlier result.nc
+    result = run(system, options, progress=not no_progress, store=path)
     wall = time.perf_counter() - t0
     click.echo(_describe(result, path))
     click.echo(format_summary(result.summary()))
@@ -292,6 +295,234 @@ def bench(quick, json_file):
     if json_file is not None:
         write_json(res, json_file)
         click.echo(f"wrote {json_file}")
+
+
+# ---------------------------------------------------------------------- analyses (modes, campbell)
+class _Speeds(click.ParamType):
+    """Input speeds: ``START:STOP:COUNT`` or a comma list, each in rad/s or with a unit; a unit
+    written once at the end applies to every plain number (``"500:6000:56 rpm"``)."""
+
+    name = "SPEEDS"
+
+    def convert(self, value, param, ctx):
+        import numpy as np
+
+        from .units import to_si
+
+        if not isinstance(value, str):
+            return value
+        text = value.strip()
+        head, _, tail = text.rpartition(" ")
+        unit = ""
+        if head and not _is_number(tail) and all(_is_number(p) for p in head.replace(":", ",").split(",")):
+            text, unit = head, tail
+
+        def speed(token: str) -> float:
+            token = token.strip()
+            if _is_number(token):
+                if not unit:
+                    return float(token)
+                token = f"{token} {unit}"
+            try:
+                return to_si(token, "speed", "--speeds")
+            except ConfigError as exc:
+                self.fail(exc.message, param, ctx)
+
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3 or not parts[2].strip().isdigit() or int(parts[2]) < 2:
+                self.fail(f"expected START:STOP:COUNT with an integer COUNT >= 2, got {value!r}", param, ctx)
+            return np.linspace(speed(parts[0]), speed(parts[1]), int(parts[2]))
+        return np.array([speed(p) for p in text.split(",")])
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _analysis_system(source: str, kinematics: str | None):
+    """The system of a preset name or of a TOML configuration file."""
+    from .model.presets import preset
+
+    path = Path(source)
+    if source in PRESETS and not path.exists():
+        return preset(source, **({"kinematics": kinematics} if kinematics else {})).validate()
+    if kinematics is not None:
+        raise ConfigError("--kinematics", "applies to a preset only; a configuration file sets mesh.kinematics itself")
+    if not path.is_file():
+        raise ConfigError(source, f"no such configuration file, and not a preset (presets: {', '.join(sorted(PRESETS))})")
+    system, _ = _load_config(path)
+    return system
+
+
+def _save_axes_figure(draw, path: Path, size=(8.0, 5.0), dpi: int = 120) -> Path:
+    """Draw with ``draw(ax)`` on a new figure (no pyplot) and write it as PNG atomically."""
+    from matplotlib.figure import Figure
+
+    from .plot.study import save_png
+
+    fig = Figure(figsize=size, layout="constrained")
+    draw(fig.subplots())
+    return save_png(fig, path, dpi=dpi)
+
+
+_SOURCE_HELP = "A configuration file (as written by 'gearrotor config') or a preset name (paper)."
+_ANALYSIS_KINEMATICS_HELP = "Mesh kinematics of a preset (default involute); a configuration file sets its own."
+
+
+@main.command(short_help="Modes of the linearised system: modes.csv, modes.nc, mode_shapes.png.")
+@click.argument("source", metavar="CONFIG.toml|PRESET")
+@_out_option("Folder for modes.csv, modes.nc and mode_shapes.png (created if missing).")
+@click.option("--kinematics", type=click.Choice(KINEMATICS), default=None, help=_ANALYSIS_KINEMATICS_HELP)
+@click.option("--figure-modes", "figure_modes", type=click.IntRange(1, 12), default=4, show_default=True,
+              help="Number of elastic modes drawn in mode_shapes.png (the lowest ones).")  # fmt: skip
+def modes(source, out, kinematics, figure_modes):
+    """Natural frequencies, mode shapes and strain-energy shares of the linearised healthy system.
+
+    SOURCE is a configuration file or a preset name. Writes modes.csv (one row per mode:
+    mode, frequency_hz, mesh_energy_fraction, shaft_energy_fraction, bearing_energy_fraction,
+    ...), modes.nc (shapes included) and mode_shapes.png, and prints the table.
+    """
+    from .analysis import modal_analysis
+
+    system = _analysis_system(source, kinematics)
+    _ready_out(out)
+    res = modal_analysis(system)
+    res.to_csv(out / "modes.csv")
+    res.save(out / "modes.nc")
+    elastic = [int(m) for m in res.ds["mode"].values[res.ds["rigid_body"].values == 0][:figure_modes]]
+    from .plot.study import save_png
+
+    save_png(res.plot(mode=elastic), out / "mode_shapes.png", dpi=110)
+    df = res.to_dataframe()
+    click.echo(f"modes of {system.name or source} ({res.ds.attrs['kinematics']} kinematics, linearised, healthy)")
+    click.echo(f"{'mode':>4}  {'f [Hz]':>10}  {'mesh':>7}  {'shafts':>7}  {'bearings':>8}  {'torsional KE':>12}")
+    for row in df.itertuples():
+        if row.rigid_body:
+            click.echo(f"{row.mode:>4}  {row.frequency_hz:>10.2f}  rigid-body mode")
+            continue
+        click.echo(f"{row.mode:>4}  {row.frequency_hz:>10.2f}  {row.mesh_energy_fraction:>7.1%}  "
+                   f"{row.shaft_energy_fraction:>7.1%}  {row.bearing_energy_fraction:>8.1%}  "
+                   f"{row.torsional_kinetic_fraction:>12.1%}")  # fmt: skip
+    click.echo(f"wrote {out}/modes.csv, modes.nc, mode_shapes.png")
+
+
+@main.command(short_help="Campbell diagram: frequencies against speed, orders, crossings.")
+@click.argument("source", metavar="CONFIG.toml|PRESET")
+@_out_option("Folder for campbell.csv, crossings.csv, campbell.nc and campbell.png (created if missing).")
+@click.option("--kinematics", type=click.Choice(KINEMATICS), default=None, help=_ANALYSIS_KINEMATICS_HELP)
+@click.option("--speeds", type=_Speeds(), default=None,
+              help="Input speeds: START:STOP:COUNT or a comma list, in rad/s or with a unit ('500 rpm:6000 rpm:56', "
+                   "or '500:6000:56 rpm'). Default: 100 speeds from 2 % to 300 % of the system's input speed.")  # fmt: skip
+@click.option("--harmonics", type=click.IntRange(0, 20), default=3, show_default=True,
+              help="Mesh-frequency harmonics drawn and intersected.")  # fmt: skip
+@click.option("--f-max", "f_max", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Top of the figure's frequency axis (Hz); default 1.1 x the highest excitation frequency.")  # fmt: skip
+def campbell(source, out, kinematics, speeds, harmonics, f_max):
+    """Natural frequencies against the input speed, the mesh and shaft orders, and their crossings.
+
+    SOURCE is a configuration file or a preset name. Writes campbell.csv (speed_rad_s,
+    speed_rpm, mode, frequency_hz), crossings.csv (excitation, order, mode, speed, frequency),
+    campbell.nc and campbell.png, and prints the crossings below the figure's top frequency.
+    """
+    import numpy as np
+
+    from .analysis import campbell_diagram
+    from .analysis.campbell import RPM
+
+    system = _analysis_system(source, kinematics)
+    if speeds is None:
+        speeds = np.linspace(0.02, 3.0, 100) * system.drive.input_speed
+    try:
+        res = campbell_diagram(system, speeds, mesh_harmonics=harmonics)  # checks the speeds before writing
+    except ConfigError as exc:
+        if exc.field != "speeds":
+            raise
+        raise ConfigError("--speeds", exc.message) from None
+    _ready_out(out)
+    res.to_csv(out / "campbell.csv")
+    res.crossings_to_csv(out / "crossings.csv")
+    res.save(out / "campbell.nc")
+    _save_axes_figure(lambda ax: res.plot(ax=ax, f_max=f_max), out / "campbell.png")
+    top = f_max or 1.1 * float(np.max(res.ds["excitation_order"].values) * res.speeds[-1] / (2 * np.pi))
+    cross = res.crossings
+    cross = cross[cross.frequency_hz <= top]
+    click.echo(f"Campbell diagram of {system.name or source}: {len(res.speeds)} speeds, "
+               f"{res.speeds[0] * RPM:.5g}..{res.speeds[-1] * RPM:.5g} rpm; crossings up to {top:.5g} Hz:")  # fmt: skip
+    click.echo(f"{'excitation':<24} {'mode':>4}  {'speed [rpm]':>11}  {'f [Hz]':>9}")
+    for row in cross.itertuples():
+        click.echo(f"{row.excitation:<24} {row.mode:>4}  {row.speed_rpm:>11.1f}  {row.frequency_hz:>9.1f}")
+    click.echo(f"wrote {out}/campbell.csv, crossings.csv, campbell.nc, campbell.png")
+
+
+# ---------------------------------------------------------------------- studies (gearrotor sweep)
+def _load_study(path: Path):
+    from .studies.spec import load_study
+
+    try:
+        return load_study(path)
+    except ConfigError as exc:
+        if exc.field == str(path):
+            raise
+        raise ConfigError(f"{path}: {exc.field}", exc.message) from None
+
+
+def _study_table(df, max_rows: int = 40) -> str:
+    """A result table for people: lengths in µm (the unit in the column name), at most ``max_rows`` rows."""
+    shown = df.copy()
+    for col in list(shown.columns):
+        if isinstance(col, str) and col.endswith(" [m]"):
+            shown[col] = shown[col] * 1e6
+            shown = shown.rename(columns={col: col[:-4] + " [µm]"})
+    shown = shown.drop(columns=[c for c in ("error",) if c in shown and not shown[c].astype(bool).any()])
+    text = shown.head(max_rows).to_string(index=False, float_format=lambda v: f"{v:.5g}")
+    return text + (f"\n... ({len(df) - max_rows} more rows)" if len(df) > max_rows else "")
+
+
+@main.command(short_help="Run a study described in TOML: a grid, a frequency sweep or a bifurcation.")
+@click.argument("study_file", metavar="STUDY.toml", type=click.Path(path_type=Path))
+@_out_option("Folder of the study: its store (records/, data/, index.csv, resumable) and results (created if missing).")
+@click.option("--scheduler", metavar="ADDRESS", default=None,
+              help="Run the cases on the Dask cluster of this scheduler (e.g. tcp://host:8786) instead of local processes.")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Local worker processes (default: all cores; 1 runs the cases in this process).")
+@_progress_option
+def sweep(study_file, out, scheduler, workers, no_progress):
+    """Run the study of STUDY.toml into DIR.
+
+    STUDY.toml names a base system (a preset or a configuration file), the varied parameters
+    (config paths such as mesh[0].backlash with values, ranges or distributions) and the
+    metrics; see gearrotor.studies.spec. Everything is checked before anything runs. Each case
+    is written to DIR as it finishes: rerunning the same command after an interruption runs
+    only the missing cases. A failing case is recorded with its error and the study goes on.
+    Writes DIR/index.csv, DIR/<result>.nc and .csv and a figure (a frequency sweep: RMS and
+    peak-to-peak of the DTE against speed, both directions).
+    """
+    from .studies.spec import RESULT_FILES, run_study
+
+    spec = _load_study(study_file)
+    _ready_out(out)
+    t0 = time.perf_counter()
+    result = run_study(spec, out, workers=workers, scheduler=scheduler, progress=not no_progress)
+    wall = time.perf_counter() - t0
+    df = result.to_dataframe()
+    failed = int((df["status"] == "failed").sum()) if "status" in df else 0
+    click.echo(f"{spec.kind} study {spec.name or study_file.stem!r}: {len(df)} cases, {failed} failed")
+    if spec.kind == "frequency-sweep":
+        cols = [c for c in df.columns if c.split(" [")[0] in ("direction", "speed_rpm", "mesh_frequency", "dte_rms",
+                                                              "dte_p2p", "separated_fraction", "poincare_period")]
+        click.echo(_study_table(df[cols], max_rows=200))
+        jumps = result.jumps()
+        for _, j in jumps.iterrows():
+            click.echo(f"jump sweeping {j['direction']}: between {j['from'] * 30 / 3.141592653589793:.6g} and "
+                       f"{j['to'] * 30 / 3.141592653589793:.6g} rpm, DTE p2p {j.iloc[3] * 1e6:.4g} -> {j.iloc[4] * 1e6:.4g} µm")
+    else:
+        click.echo(_study_table(df.drop(columns=[c for c in df.columns if c.startswith("poincare")], errors="ignore")))
+    click.echo(f"wrote {out}/ ({RESULT_FILES[spec.kind]}.nc, .csv, index.csv) in {wall:.1f} s wall time")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -90,7 +90,7 @@ def test_times_in_the_toml_are_used(tmp_path):
     res = run("simulate", str(cfg), "-o", str(tmp_path / "d"), "--no-progress")
     assert res.exit_code == 0, res.stderr
     result = gr.load(tmp_path / "d" / "result.nc")
-    assert len(result.time) == round(0.002 / 5e-6)
+    assert len(result.time) == round(0.002 / gr.SimulationOptions().sample_dt)
 
 
 def test_paper_study_writes_everything(tmp_path):
@@ -193,7 +193,7 @@ def test_failed_simulate_keeps_the_old_result(config_file, tmp_path):
     assert_one_line_error(run("simulate", str(bad), "-o", str(out)), 2)
     assert_one_line_error(run("simulate", str(config_file), "-o", str(out), "--duration", "-1"), 2)
     # a run that diverges: an RK4 step beyond the stability limit
-    text = config_file.read_text().replace('dt = "auto"', "dt = 2e-5").replace("sample_dt = 5e-06", "sample_dt = 2e-5")
+    text = config_file.read_text().replace('dt = "auto"', "dt = 2e-5").replace(f"sample_dt = {gr.SimulationOptions().sample_dt!r}", "sample_dt = 2e-5")
     unstable = tmp_path / "unstable.toml"
     unstable.write_text(text)
     res = run("simulate", str(unstable), "-o", str(out), "--no-progress", "--duration", "0.01", "--transient", "0.01")
