@@ -9,11 +9,13 @@ The happy path::
 
 Every layer below is public: :mod:`gearrotor.model` (the description), :mod:`gearrotor.config`
 (TOML), :mod:`gearrotor.dynamics` (assembly, compiled kernel, equilibrium, linearisation),
-:mod:`gearrotor.solvers`, :mod:`gearrotor.results`, :mod:`gearrotor.studies`,
+:mod:`gearrotor.solvers`, :mod:`gearrotor.results`, :mod:`gearrotor.analysis` (modes,
+Campbell diagram, spectra, Poincaré sections, indicators), :mod:`gearrotor.studies`,
 :mod:`gearrotor.plot`.
 """
 
 from . import _jit  # noqa: F401  (first: the kernel cache location, before any kernel is compiled)
+from . import analysis
 from ._version import __version__
 from .errors import ConfigError, GearRotorError, SimulationError
 from .model import presets
@@ -24,7 +26,7 @@ from .simulation import Simulation, SimulationOptions, simulate
 from .solvers.base import SolverOptions
 
 __all__ = [
-    "__version__", "ConfigError", "GearRotorError", "SimulationError", "presets", "Bearing", "Bow", "Disk",
+    "__version__", "analysis", "ConfigError", "GearRotorError", "SimulationError", "presets", "Bearing", "Bow", "Disk",
     "Drive", "Eccentricity", "Gear", "Material", "Mesh", "Shaft", "rpm", "System", "Result", "load",
     "Simulation", "SimulationOptions", "simulate", "SolverOptions",
 ]  # fmt: skip

@@ -46,6 +46,9 @@ class _Group(click.Group):
             raise _Failure(str(exc), 2) from None
         except SimulationError as exc:
             raise _Failure(str(exc), 1) from None
+        except BrokenPipeError:  # output piped into e.g. head, which closed early
+            sys.stderr.close()
+            sys.exit(0)
         except OSError as exc:
             where = f"{exc.filename}: " if exc.filename else ""
             raise _Failure(f"{where}{exc.strerror or exc}", 1) from None
@@ -354,7 +357,8 @@ def _analysis_system(source: str, kinematics: str | None):
     if kinematics is not None:
         raise ConfigError("--kinematics", "applies to a preset only; a configuration file sets mesh.kinematics itself")
     if not path.is_file():
-        raise ConfigError(source, f"no such configuration file, and not a preset (presets: {', '.join(sorted(PRESETS))})")
+        known = ", ".join(sorted(PRESETS))
+        raise ConfigError(source, f"no such configuration file, and not a preset (presets: {known})")
     system, _ = _load_config(path)
     return system
 
@@ -417,11 +421,13 @@ def modes(source, out, kinematics, figure_modes):
 @click.option("--kinematics", type=click.Choice(KINEMATICS), default=None, help=_ANALYSIS_KINEMATICS_HELP)
 @click.option("--speeds", type=_Speeds(), default=None,
               help="Input speeds: START:STOP:COUNT or a comma list, in rad/s or with a unit ('500 rpm:6000 rpm:56', "
-                   "or '500:6000:56 rpm'). Default: 100 speeds from 2 % to 300 % of the system's input speed.")  # fmt: skip
+                   "or '500:6000:56 rpm'). Default: 100 speeds from 2 % to 300 % of the system's input "
+                   "speed.")  # fmt: skip
 @click.option("--harmonics", type=click.IntRange(0, 20), default=3, show_default=True,
               help="Mesh-frequency harmonics drawn and intersected.")  # fmt: skip
 @click.option("--f-max", "f_max", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Top of the figure's frequency axis (Hz); default 1.1 x the highest excitation frequency.")  # fmt: skip
+              help="Top of the figure's frequency axis (Hz); default 1.1 x the highest excitation "
+                   "frequency.")  # fmt: skip
 def campbell(source, out, kinematics, speeds, harmonics, f_max):
     """Natural frequencies against the input speed, the mesh and shaft orders, and their crossings.
 
@@ -523,6 +529,51 @@ def sweep(study_file, out, scheduler, workers, no_progress):
     else:
         click.echo(_study_table(df.drop(columns=[c for c in df.columns if c.startswith("poincare")], errors="ignore")))
     click.echo(f"wrote {out}/ ({RESULT_FILES[spec.kind]}.nc, .csv, index.csv) in {wall:.1f} s wall time")
+
+
+
+# ---------------------------------------------------------------------- mesh stiffness
+@main.command(short_help="Mesh stiffness over one mesh cycle: stiffness_<mesh>.csv and .png.")
+@click.argument("source", metavar="CONFIG.toml|PRESET")
+@_out_option("Folder for stiffness_<mesh>.csv and stiffness_<mesh>.png (created if missing).")
+@click.option("--model", "model_name", type=click.Choice(["iso6336", "potential-energy"]), default=None,
+              help="Use this stiffness model, with its defaults, for every mesh instead of the configured one.")
+@click.option("--points", type=click.IntRange(16, 100000), default=512, show_default=True,
+              help="Samples over the mesh cycle.")  # fmt: skip
+def stiffness(source, out, model_name, points):
+    """The mesh stiffness k(s) of every mesh of SOURCE over one mesh cycle.
+
+    SOURCE is a configuration file or a preset name. For each mesh, writes
+    stiffness_<mesh>.csv with the columns s (mesh position, -), k_single_pair and
+    k_second_pair (N/m, the pair that entered at s = 0 and the leading pair, for the models
+    that resolve the pairs) and k_mesh (N/m), and the figure stiffness_<mesh>.png; prints
+    the range and the mean.
+    """
+    import re
+
+    from .mesh.stiffness import ISO6336, PotentialEnergy
+    from .plot.stiffness import stiffness_curve
+
+    system = _analysis_system(source, None)
+    if model_name is not None:
+        model = ISO6336() if model_name == "iso6336" else PotentialEnergy()
+        meshes = tuple(replace(m, k_single=None, k_double=None, stiffness=model, contact_ratio=None)
+                       for m in system.meshes)  # fmt: skip
+        system = replace(system, meshes=meshes).validate()
+    _ready_out(out)
+    for k, mesh in enumerate(system.meshes):
+        name = mesh.name or f"mesh{k + 1}"
+        stem = "stiffness_" + re.sub(r"[^A-Za-z0-9_.-]", "_", name)
+        curve = system.mesh_stiffness(mesh, points)
+        csv_path = out / f"{stem}.csv"
+        tmp = csv_path.with_name(csv_path.name + ".tmp")
+        curve.to_dataframe().to_csv(tmp, index=False, float_format="%.10g")
+        tmp.replace(csv_path)
+        _save_axes_figure(lambda ax: stiffness_curve(curve, ax=ax), out / f"{stem}.png", size=(7.0, 3.8))
+        eps = f", contact ratio {curve.contact_ratio:.4f}" if curve.contact_ratio is not None else ""
+        click.echo(f"{name}: {curve.model.name}{eps}; k = {curve.min():.4g} .. {curve.max():.4g} N/m, "
+                   f"mean {curve.mean():.4g} N/m")  # fmt: skip
+        click.echo(f"wrote {csv_path}, {out / (stem + '.png')}")
 
 
 if __name__ == "__main__":  # pragma: no cover

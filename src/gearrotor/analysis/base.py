@@ -95,8 +95,3 @@ class AnalysisResult:
 def load(path: str | os.PathLike) -> AnalysisResult:
     """Read any analysis result saved with ``.save()``; the class follows the file."""
     return AnalysisResult.load(path)
-
-
-def scalar(value) -> float:
-    """A dataset scalar as a Python float."""
-    return float(value.values) if hasattr(value, "values") else float(value)

@@ -57,7 +57,9 @@ class ModalResult(AnalysisResult):
     per element ``segment_lateral_energy``, ``segment_torsional_energy``, ``bearing_energy``,
     ``mesh_energy`` (shares); ``torsional_kinetic_fraction`` (share of J theta^2 in the kinetic
     energy); ``damping_ratio`` (phi^T C phi / 2 omega, the modal damping if the damping were
-    proportional); and the layout: ``node_shaft``, ``node_position`` (m), ``node_gear``.
+    proportional); and the layout: ``node_shaft``, ``node_position`` (m), ``node_gear``,
+    ``node_radius`` (m, the base radius of the shaft's first gear: r theta is then the
+    torsional displacement on the line of action; used by the plot).
     """
 
     kind = "modes"
@@ -234,6 +236,11 @@ def _result(system, asm, M, C, K, omega, phi, rigid, parts, symmetric) -> ModalR
     shaft_of = np.array([system.shaft_of_node(i + 1) for i in range(system.n_nodes)])
     pos = np.concatenate([np.asarray(s.node_positions) for s in system.shafts])
     gear_at = {g.node: g.name for g in system.gears}
+    radius = []
+    for si, shaft in enumerate(system.shafts):
+        first = system.shaft_first_node[si]
+        gears = [g for g in system.gears if first <= g.node < first + shaft.n_nodes]
+        radius += [gears[0].base_radius if gears else shaft.outer_diameters[0] / 2] * shaft.n_nodes
     modes = np.arange(1, n_modes + 1)
     meshes = [m.name or f"mesh{k + 1}" for k, m in enumerate(system.meshes)]
 
@@ -266,6 +273,8 @@ def _result(system, asm, M, C, K, omega, phi, rigid, parts, symmetric) -> ModalR
         "segment_node_b": (("segment",), asm.seg_i[:, 1] + 1),
         "node_shaft": (("node",), shaft_of.astype(np.int64), {"long_name": "index of the node's shaft"}),
         "node_position": (("node",), pos, {"units": "m", "long_name": "axial position along the shaft"}),
+        "node_radius": (("node",), np.array(radius),
+                        {"units": "m", "long_name": "base radius of the shaft's first gear"}),  # fmt: skip
         "node_gear": (("node",), np.array([gear_at.get(i + 1, "") for i in range(system.n_nodes)], dtype=object)),
         "shaft_name": (("shaft",), np.array([s.name for s in system.shafts], dtype=object)),
     }

@@ -23,7 +23,12 @@ MF_N0X, MF_N0Y = 18, 19  # fixed line of action of the `linear` kinematics
 MF_NES = 20  # number of harmonics of the static transmission error
 MF_ES = 21  # static transmission error: amplitude, phase of mesh harmonics 1..N_ES
 N_ES = 8
-N_MF = MF_ES + 2 * N_ES
+# tabulated stiffness (models other than rectangular, gearrotor.mesh.stiffness): the number of
+# points (0: rectangular k_single / k_double), then k(j/n) (N/m) and c(j/n) (N s/m), j < n
+MF_NTAB = MF_ES + 2 * N_ES
+MF_TAB = MF_NTAB + 1
+N_TAB = 512
+N_MF = MF_TAB + 2 * N_TAB
 
 # node columns used here (see gearrotor.dynamics.assembly)
 _NF_OMEGA, _NF_ALPHA = 6, 11
@@ -120,7 +125,7 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out):
     es = 0.0
     esd = 0.0
     n_es = int(mf[MF_NES])
-    if n_es > 0:
+    if n_es > 0 and static_mode == 0:  # a gear error, like the bow: not in the healthy linearisation
         sdot = sigma * mf[MF_ZA] * (w0 + wa) / (2.0 * math.pi)
         for h in range(n_es):
             amp = mf[MF_ES + 2 * h]
@@ -173,6 +178,16 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out):
     if static_mode == 1:
         km = mf[MF_KMEAN]
         cm = mf[MF_CMEAN]
+    elif mf[MF_NTAB] > 0.0:  # tabulated k(s), c(s): periodic linear interpolation
+        n_tab = int(mf[MF_NTAB])
+        x = s * n_tab
+        if x >= n_tab:  # s = 1 by round-off
+            x -= n_tab
+        j = int(x) if x >= 0.0 else 0  # (a NaN state of a diverging run reads row 0)
+        fr = x - j
+        j1 = j + 1 if j + 1 < n_tab else 0
+        km = mf[MF_TAB + j] + fr * (mf[MF_TAB + j1] - mf[MF_TAB + j])
+        cm = mf[MF_TAB + N_TAB + j] + fr * (mf[MF_TAB + N_TAB + j1] - mf[MF_TAB + N_TAB + j])
     elif mode == MODE_DOUBLE or (mode == MODE_AUTO and s < mf[MF_EPS] - 1.0):
         km = mf[MF_KD]
         cm = mf[MF_CD]
@@ -216,8 +231,11 @@ def next_switch(mf, mi, t, q, qd, node_f, dof):
 
     The mesh position advances at sigma z_a phi_a_dot / 2 pi; its next boundary (s = eps - 1 or
     s = 1) is reached after (boundary - s) over that rate. Returns +inf if the gear stands
-    still or turns backwards relative to its nominal direction.
+    still or turns backwards relative to its nominal direction, and for a tabulated
+    (continuous) stiffness, which has no switch.
     """
+    if mf[MF_NTAB] > 0.0:
+        return math.inf
     na = mi[MI_NODE_A]
     it = dof[na, 2]
     scale = mf[MF_SIGMA] * mf[MF_ZA] / (2.0 * math.pi)
@@ -239,7 +257,10 @@ def new_output_row() -> np.ndarray:
 
 @njit(cache=True, error_model="numpy")
 def mode_ahead(mf, mi, t, q, qd, node_f, dof, ahead):
-    """Stiffness mode (``MODE_SINGLE`` or ``MODE_DOUBLE``) predicted ``ahead`` seconds after ``t``."""
+    """Stiffness mode (``MODE_SINGLE`` or ``MODE_DOUBLE``) predicted ``ahead`` seconds after ``t``
+    (``MODE_AUTO`` for a tabulated stiffness)."""
+    if mf[MF_NTAB] > 0.0:
+        return MODE_AUTO
     na = mi[MI_NODE_A]
     it = dof[na, 2]
     scale = mf[MF_SIGMA] * mf[MF_ZA] / (2.0 * math.pi)

@@ -1,5 +1,13 @@
 """All plotting (matplotlib is imported here and nowhere else)."""
 
 from .figures import dte, orbit, spectrum
+from .modes import campbell, mode_shapes
+from .signals import indicators, line_spectrum, node_orbit, phase_portrait, poincare, spectrogram
+from .stiffness import stiffness_curve
 
-__all__ = ["dte", "spectrum", "orbit"]
+__all__ = [
+    "dte", "spectrum", "orbit",
+    "mode_shapes", "campbell",
+    "line_spectrum", "spectrogram", "node_orbit", "phase_portrait", "poincare", "indicators",
+    "stiffness_curve",
+]  # fmt: skip

@@ -1,0 +1,41 @@
+"""Analyses of a system or of a simulation result; every one returns an object with
+``.plot()``, ``.to_dataframe()``, ``.save()`` (netCDF) and ``.to_csv()``.
+
+- :func:`modal_analysis` (:mod:`.modes`): natural frequencies, mode shapes and strain-energy
+  shares of the linearised healthy system;
+- :func:`campbell_diagram` (:mod:`.campbell`): frequencies against speed, excitation orders and
+  their crossings;
+- :mod:`.signals`: amplitude and order spectra, spectrogram, orbit, phase portrait, Poincaré
+  section and vibration indicators of a :class:`~gearrotor.results.Result`.
+
+:func:`load` reads any of them back from netCDF.
+"""
+
+from .base import AnalysisResult, load
+from .campbell import CampbellResult, campbell_diagram
+from .modes import ModalResult, modal_analysis
+from .signals import (
+    INDICATORS,
+    IndicatorResult,
+    OrbitResult,
+    OrderSpectrumResult,
+    PhasePortraitResult,
+    PoincareResult,
+    SpectrogramResult,
+    SpectrumResult,
+    amplitude_spectrum,
+    indicators,
+    orbit,
+    order_spectrum,
+    phase_portrait,
+    poincare_section,
+    spectrogram,
+    vibration_indicators,
+)
+
+__all__ = [
+    "AnalysisResult", "load", "ModalResult", "modal_analysis", "CampbellResult", "campbell_diagram",
+    "SpectrumResult", "OrderSpectrumResult", "SpectrogramResult", "OrbitResult", "PhasePortraitResult",
+    "PoincareResult", "IndicatorResult", "amplitude_spectrum", "order_spectrum", "spectrogram", "orbit",
+    "phase_portrait", "poincare_section", "indicators", "vibration_indicators", "INDICATORS",
+]  # fmt: skip
