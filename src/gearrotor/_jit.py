@@ -22,13 +22,20 @@ KERNEL_PACKAGES = ("mesh", "dynamics", "solvers")
 
 
 def source_hash(root: Path | None = None) -> str:
-    """Hash of the sources of every module of :data:`KERNEL_PACKAGES` under ``root`` (16 hex digits)."""
+    """Hash of the compiled modules of :data:`KERNEL_PACKAGES` under ``root`` (16 hex digits).
+
+    A module counts if it holds compiled code (it mentions ``njit``); the compiled modules take
+    their constants only from each other, so editing a pure-Python module beside them does
+    not force a recompilation.
+    """
     root = Path(__file__).parent if root is None else Path(root)
     h = hashlib.sha256()
     for pkg in KERNEL_PACKAGES:
         for path in sorted((root / pkg).glob("*.py")):
-            h.update(path.name.encode())
-            h.update(path.read_bytes())
+            text = path.read_bytes()
+            if b"njit" in text:
+                h.update(path.name.encode())
+                h.update(text)
     return h.hexdigest()[:16]
 
 

@@ -529,7 +529,7 @@ def test_segment_lengths_must_be_a_list(value):
         ("simulation.sample_dt", "-5 us", "must be a positive time"),
         ("simulation.sample_dt", 1.0, "longer than the recorded duration"),
         ("simulation.dt", -1e-6, "must be a positive time step"),
-        ("simulation.dt", "2 us", "must be a whole multiple of dt"),  # 5 us samples
+        ("simulation.dt", "3 us", "must be a whole multiple of dt"),  # 10 us samples
         ("simulation.rtol", 0.0, "must be a positive number"),
     ],
 )

@@ -29,6 +29,7 @@ from ..model.elements import (
     Mesh,
     Shaft,
 )
+from ..mesh.stiffness import ISO6336, ISO_WAVES, STIFFNESS_MODELS, Fourier, PotentialEnergy, Table
 from ..model.system import System
 from ..simulation import SimulationOptions
 from ..solvers.base import SOLVERS, SolverOptions, substeps
@@ -198,13 +199,75 @@ def _bearing(t: _Table) -> Bearing:
     return b
 
 
+#: The [[mesh]] keys of each stiffness model (``stiffness = ...``).
+STIFFNESS_KEYS: dict[str, tuple[str, ...]] = {
+    "rectangular": ("k_single", "k_double"),
+    "fourier": ("stiffness_mean", "stiffness_cos", "stiffness_sin"),
+    "table": ("stiffness_table_s", "stiffness_table_k"),
+    "iso6336": ("iso_wave", "iso_smoothing", "iso_blank_factor", "iso_rack_dedendum", "profile_shift_a",
+                "profile_shift_b"),
+    "potential-energy": ("bore_diameter_a", "bore_diameter_b", "poisson_ratio", "plane_strain", "profile_shift_a",
+                         "profile_shift_b"),
+}  # fmt: skip
+
+
+def _quantity_list(t: _Table, key: str, dimension: str, default: Any = _REQUIRED) -> tuple[float, ...]:
+    v = t.raw(key, default, f"a list of values, each {_expected(dimension)}")
+    if not isinstance(v, list):
+        raise ConfigError(t.field(key), f"expected a list of values, each {_expected(dimension)}, got {v!r}")
+    return tuple(to_si(x, dimension, f"{t.field(key)}[{i}]") for i, x in enumerate(v))
+
+
+def _stiffness(t: _Table):
+    """The stiffness model of a [[mesh]]: (k_single, k_double, model); model None for rectangular."""
+    kind = t.string("stiffness", "rectangular", choices=STIFFNESS_MODELS)
+    own = STIFFNESS_KEYS[kind]
+    for other, keys in STIFFNESS_KEYS.items():
+        for key in keys:
+            if key in t.data and key not in own:
+                raise ConfigError(
+                    t.field(key),
+                    f"is a key of stiffness = {other!r}, but this mesh has stiffness = {kind!r}"
+                    + (" (the default)" if kind == "rectangular" else "") + f", whose keys are: {', '.join(own)}",
+                )
+    if kind == "rectangular":
+        return t.quantity("k_single", "stiffness"), t.quantity("k_double", "stiffness"), None
+    if kind == "fourier":
+        model = Fourier(mean=t.quantity("stiffness_mean", "stiffness"),
+                        cos=_quantity_list(t, "stiffness_cos", "stiffness", []),
+                        sin=_quantity_list(t, "stiffness_sin", "stiffness", []))  # fmt: skip
+    elif kind == "table":
+        model = Table(s=_quantity_list(t, "stiffness_table_s", "dimensionless"),
+                      k=_quantity_list(t, "stiffness_table_k", "stiffness"))  # fmt: skip
+    elif kind == "iso6336":
+        model = ISO6336(
+            wave=t.string("iso_wave", "rectangular", choices=ISO_WAVES),
+            smoothing=t.quantity("iso_smoothing", "dimensionless", 0.1),
+            blank_factor=t.quantity("iso_blank_factor", "dimensionless", 1.0),
+            rack_dedendum=t.quantity("iso_rack_dedendum", "dimensionless", 1.25),
+            profile_shift_a=t.quantity("profile_shift_a", "dimensionless", 0.0),
+            profile_shift_b=t.quantity("profile_shift_b", "dimensionless", 0.0),
+        )
+    else:
+        model = PotentialEnergy(
+            bore_diameter_a=t.auto("bore_diameter_a", "length"),
+            bore_diameter_b=t.auto("bore_diameter_b", "length"),
+            poisson_ratio=t.quantity("poisson_ratio", "dimensionless", 0.3),
+            plane_strain=t.boolean("plane_strain", True),
+            profile_shift_a=t.quantity("profile_shift_a", "dimensionless", 0.0),
+            profile_shift_b=t.quantity("profile_shift_b", "dimensionless", 0.0),
+        )
+    return None, None, model
+
+
 def _mesh(t: _Table, k: int) -> Mesh:
     eps_v = t.auto("contact_ratio", "dimensionless")
+    k_single, k_double, model = _stiffness(t)
     m = Mesh(
         gear_a=t.string("gear_a"),
         gear_b=t.string("gear_b"),
-        k_single=t.quantity("k_single", "stiffness"),
-        k_double=t.quantity("k_double", "stiffness"),
+        k_single=k_single,
+        k_double=k_double,
         damping_ratio=t.quantity("damping_ratio", "dimensionless", 0.07),
         backlash=t.quantity("backlash", "length"),
         kinematics=t.string("kinematics", "involute", choices=KINEMATICS),
@@ -213,6 +276,7 @@ def _mesh(t: _Table, k: int) -> Mesh:
         mesh_phase=t.quantity("mesh_phase", "dimensionless", 0.0),
         static_te=_static_te(t),
         name=t.string("name", f"mesh{k + 1}"),
+        stiffness=model,
     )
     t.finish()
     return m

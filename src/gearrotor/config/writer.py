@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+from ..mesh.stiffness import ISO6336, Fourier, PotentialEnergy, Table
 from ..model.system import System
 from ..simulation import SimulationOptions
 
@@ -39,6 +40,42 @@ def _line(key: str, value, comment: str = "") -> str:
 
 def _uniform(values) -> bool:
     return all(v == values[0] for v in values)
+
+
+def _stiffness_lines(m) -> list[str]:
+    """The stiffness model of a mesh: ``stiffness = ...`` and the model's keys."""
+    model = m.stiffness
+    kinds = "rectangular | fourier | table | iso6336 | potential-energy"
+    if model is None:
+        return [_line("stiffness", "rectangular", kinds),
+                _line("k_single", m.k_single, "N/m, single-pair stiffness (rectangular wave)"),
+                _line("k_double", m.k_double, "N/m, double-pair stiffness")]  # fmt: skip
+    L = [_line("stiffness", model.name, kinds)]
+    if isinstance(model, Fourier):
+        L += [_line("stiffness_mean", model.mean, "N/m, k0 of k(s) = k0 + sum a_n cos(2 pi n s) + b_n sin(2 pi n s)"),
+              _line("stiffness_cos", list(model.cos), "N/m, a_n for n = 1, 2, ..."),
+              _line("stiffness_sin", list(model.sin), "N/m, b_n for n = 1, 2, ...")]  # fmt: skip
+    elif isinstance(model, Table):
+        L += [_line("stiffness_table_s", list(model.s), "mesh positions in [0, 1), increasing"),
+              _line("stiffness_table_k", list(model.k), "N/m, periodic linear interpolation")]  # fmt: skip
+    elif isinstance(model, ISO6336):
+        L += [_line("iso_wave", model.wave, "rectangular (c'B single, c_gamma B mean) | smooth"),
+              _line("iso_smoothing", model.smoothing, "transition width of the smooth wave (fraction of a cycle)"),
+              _line("iso_blank_factor", model.blank_factor, "C_R, 1 for solid gear blanks"),
+              _line("iso_rack_dedendum", model.rack_dedendum, "h_fP/m of the basic rack (C_B)"),
+              _line("profile_shift_a", model.profile_shift_a, "x of gear a"),
+              _line("profile_shift_b", model.profile_shift_b, "x of gear b")]  # fmt: skip
+    elif isinstance(model, PotentialEnergy):
+        bore = ("auto" if v is None else v for v in (model.bore_diameter_a, model.bore_diameter_b))
+        L += [_line("bore_diameter_a", next(bore), 'm, gear body bore; "auto": the shaft diameter'),
+              _line("bore_diameter_b", next(bore), 'm, gear body bore; "auto": the shaft diameter'),
+              _line("poisson_ratio", model.poisson_ratio, "nu of the gears"),
+              _line("plane_strain", model.plane_strain, "wide face: E/(1 - nu^2); false: plane stress"),
+              _line("profile_shift_a", model.profile_shift_a, "x of gear a"),
+              _line("profile_shift_b", model.profile_shift_b, "x of gear b")]  # fmt: skip
+    else:
+        raise TypeError(f"cannot write the stiffness model {type(model).__name__} to TOML")
+    return L
 
 
 def dumps(system: System, options: SimulationOptions | None = None, header: str = "") -> str:
@@ -89,10 +126,9 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
     for m in system.meshes:
         L += ["", "[[mesh]]", _line("name", m.name), _line("gear_a", m.gear_a, "driving gear: its angle indexes the mesh"),
               _line("gear_b", m.gear_b),
-              _line("kinematics", m.kinematics, "involute (exact, default) | paper (the seed's equations) | linear"),
-              _line("k_single", m.k_single, "N/m, single-pair stiffness (rectangular wave)"),
-              _line("k_double", m.k_double, "N/m, double-pair stiffness"),
-              _line("contact_ratio", "auto" if m.contact_ratio is None else m.contact_ratio, '"auto": from the geometry'),
+              _line("kinematics", m.kinematics, "involute (exact, default) | paper (the seed's equations) | linear")]  # fmt: skip
+        L += _stiffness_lines(m)
+        L += [_line("contact_ratio", "auto" if m.contact_ratio is None else m.contact_ratio, '"auto": from the geometry'),
               _line("damping_ratio", m.damping_ratio, "xi: c_m = 2 xi sqrt(k_m m_e)"),
               _line("backlash", m.backlash, "m, nominal half backlash b0"),
               _line("gamma0", m.gamma0, "rad, direction of the centre line from gear a to gear b"),

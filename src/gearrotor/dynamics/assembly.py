@@ -105,6 +105,23 @@ class Assembly:
         return replace(self, par_i=pi)
 
 
+def _stiffness(system: System, mesh, contact_ratio: float):
+    """(k_single, k_double, contact ratio, table) of a mesh for the kernel.
+
+    A rectangular wave (the default, or ISO 6336 rectangular) gives its two values and its
+    contact ratio, and no table; any other model a table of k(j/N_TAB) (N/m), with its mean as
+    k_single = k_double (unused by the kernel, which interpolates the table).
+    """
+    if mesh.stiffness is None:
+        return mesh.k_single, mesh.k_double, contact_ratio, None
+    levels = mesh.stiffness.rectangular_levels(system.pair_geometry(mesh))
+    if levels is not None:
+        return levels[0], levels[1], levels[2], None
+    table = np.array(system.mesh_stiffness(mesh, kin.N_TAB).k, dtype=float)
+    k_mean = float(np.mean(table))
+    return k_mean, k_mean, contact_ratio, table
+
+
 def assemble(system: System) -> Assembly:
     """Pack ``system`` into an :class:`Assembly` (validates it first)."""
     system.validate()
@@ -169,7 +186,9 @@ def assemble(system: System) -> Assembly:
         geo = system.mesh_geometry(m)
         ga, gb = system.gear(m.gear_a), system.gear(m.gear_b)
         m_e = ga.polar_inertia * gb.polar_inertia / (ga.polar_inertia * geo.r_bb**2 + gb.polar_inertia * geo.r_ba**2)
-        k_mean = m.mean_stiffness(geo.contact_ratio)
+        k_single, k_double, eps, table = _stiffness(system, m, geo.contact_ratio)
+        # the mean of the wave: static equilibrium and linearisation (MODEL.md section 8)
+        k_mean = (eps - 1.0) * k_double + (2.0 - eps) * k_single if table is None else float(np.mean(table))
         row = mesh_f[k]
         row[kin.MF_RBA] = geo.r_ba
         row[kin.MF_RBB] = geo.r_bb
@@ -178,11 +197,16 @@ def assemble(system: System) -> Assembly:
         row[kin.MF_ALPHA0] = geo.pressure_angle
         row[kin.MF_B0] = m.backlash
         row[kin.MF_ZA] = ga.teeth
-        row[kin.MF_EPS] = geo.contact_ratio
-        row[kin.MF_KS] = m.k_single
-        row[kin.MF_KD] = m.k_double
-        row[kin.MF_CS] = 2 * m.damping_ratio * math.sqrt(m.k_single * m_e)
-        row[kin.MF_CD] = 2 * m.damping_ratio * math.sqrt(m.k_double * m_e)
+        row[kin.MF_EPS] = eps
+        row[kin.MF_KS] = k_single
+        row[kin.MF_KD] = k_double
+        row[kin.MF_CS] = 2 * m.damping_ratio * math.sqrt(k_single * m_e)
+        row[kin.MF_CD] = 2 * m.damping_ratio * math.sqrt(k_double * m_e)
+        if table is not None:
+            row[kin.MF_NTAB] = table.shape[0]
+            row[kin.MF_TAB : kin.MF_TAB + table.shape[0]] = table
+            c0 = kin.MF_TAB + kin.N_TAB
+            row[c0 : c0 + table.shape[0]] = 2 * m.damping_ratio * np.sqrt(table * m_e)
         row[kin.MF_S0] = m.mesh_phase
         row[kin.MF_SIGMA] = geo.sigma
         row[kin.MF_R] = geo.r_ba + geo.r_bb

@@ -8,9 +8,12 @@ equations, with the Jacobian by central differences of the compiled force functi
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..errors import SimulationError
+from ..mesh.kinematics import MF_NES
 from .assembly import NF_J, NF_M, Assembly
 from .kernel import forces, work_arrays
 
@@ -101,6 +104,11 @@ def linearise(asm: Assembly, q0: np.ndarray | None = None) -> tuple[np.ndarray, 
     """
     a = asm.healthy().static()
     q0 = static_equilibrium(asm) if q0 is None else q0
+    # the static transmission error is a gear error like the bow: its slope at the mesh phase
+    # of t = 0 is no part of the healthy system's stiffness
+    mf = a.mesh_f.copy()
+    mf[:, MF_NES] = 0.0
+    a = replace(a, mesh_f=mf)
     qd0 = np.zeros(a.n_dof)
     K = -jacobian(a, q0, qd0, "q")
     C = -jacobian(a, q0, qd0, "qd")

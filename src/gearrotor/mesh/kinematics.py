@@ -125,7 +125,7 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out):
     es = 0.0
     esd = 0.0
     n_es = int(mf[MF_NES])
-    if n_es > 0 and static_mode == 0:  # a gear error, like the bow: not in the healthy linearisation
+    if n_es > 0:
         sdot = sigma * mf[MF_ZA] * (w0 + wa) / (2.0 * math.pi)
         for h in range(n_es):
             amp = mf[MF_ES + 2 * h]

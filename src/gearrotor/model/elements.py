@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 from ..mesh import geometry
+from ..mesh.stiffness import Rectangular, StiffnessModel
 
 
 @dataclass(frozen=True)
@@ -175,8 +176,9 @@ class Mesh:
     ----------
     gear_a, gear_b : str
         Names of the two gears; ``gear_a`` is the driving member whose angle indexes the mesh.
-    k_single, k_double : float
-        Rectangular mesh stiffness in single- and double-pair contact (N/m).
+    k_single, k_double : float or None
+        Rectangular mesh stiffness in single- and double-pair contact (N/m), the paper's model
+        and the default; ``None`` when ``stiffness`` gives another model.
     damping_ratio : float
         Mesh damping ratio xi (-).
     backlash : float
@@ -195,12 +197,16 @@ class Mesh:
         k = 1, 2, ... (at most 8); empty for none (the paper).
     name : str
         Unique name.
+    stiffness : StiffnessModel or None
+        The mesh stiffness model (:mod:`gearrotor.mesh.stiffness`); ``None`` (the default) is
+        the rectangular wave of ``k_single`` and ``k_double``. A
+        :class:`~gearrotor.mesh.stiffness.Rectangular` given here is stored as those two values.
     """
 
     gear_a: str
     gear_b: str
-    k_single: float
-    k_double: float
+    k_single: float | None = None
+    k_double: float | None = None
     damping_ratio: float = 0.07
     backlash: float = 40e-6
     kinematics: str = "involute"
@@ -209,9 +215,29 @@ class Mesh:
     mesh_phase: float = 0.0
     static_te: tuple[tuple[float, float], ...] = ()
     name: str = ""
+    stiffness: StiffnessModel | None = None
+
+    def __post_init__(self):
+        s = self.stiffness
+        if isinstance(s, Rectangular) and self.k_single is None and self.k_double is None:
+            object.__setattr__(self, "k_single", s.k_single)
+            object.__setattr__(self, "k_double", s.k_double)
+            object.__setattr__(self, "stiffness", None)
+
+    @property
+    def stiffness_model(self) -> StiffnessModel:
+        """The stiffness model: ``stiffness``, or the rectangular wave of k_single, k_double."""
+        return Rectangular(self.k_single, self.k_double) if self.stiffness is None else self.stiffness
 
     def mean_stiffness(self, contact_ratio: float) -> float:
-        """Mean rectangular stiffness (eps-1) k_double + (2-eps) k_single (N/m)."""
+        """Mean rectangular stiffness (eps-1) k_double + (2-eps) k_single (N/m).
+
+        For the other models the mean is that of the curve,
+        :meth:`gearrotor.System.mesh_stiffness` (mesh).mean().
+        """
+        if self.stiffness is not None:
+            raise ValueError(f"mesh {self.name!r} has the {self.stiffness.name} stiffness model: "
+                             "use System.mesh_stiffness(mesh).mean()")  # fmt: skip
         return (contact_ratio - 1.0) * self.k_double + (2.0 - contact_ratio) * self.k_single
 
 

@@ -12,8 +12,11 @@ import math
 from dataclasses import dataclass, replace
 from functools import cached_property
 
+import numpy as np
+
 from ..errors import ConfigError
 from ..mesh import geometry
+from ..mesh.stiffness import TABLE_POINTS, PairGeometry, PotentialEnergy, StiffnessCurve, StiffnessModel
 from .elements import (
     BOW_FORMULATIONS,
     BOW_SHAPES,
@@ -166,6 +169,36 @@ class System:
             mesh_frequency=ga.teeth * abs(wa) / (2 * math.pi),
         )
 
+    def pair_geometry(self, mesh: Mesh) -> PairGeometry:
+        """The gear pair of ``mesh`` for the stiffness models (:mod:`gearrotor.mesh.stiffness`).
+
+        Each gear takes the Young's modulus of its shaft's material and, as its default bore,
+        the largest outer diameter of the shaft segments at its node; the face width is the
+        smaller of the two gears'.
+        """
+        ga, gb = self.gear(mesh.gear_a), self.gear(mesh.gear_b)
+
+        def shaft_of(g):
+            i = self.shaft_of_node(g.node)
+            shaft, j = self.shafts[i], g.node - self.shaft_first_node[i]
+            dia = [shaft.outer_diameters[k] for k in (j - 1, j) if 0 <= k < len(shaft.outer_diameters)]
+            return shaft.material.youngs_modulus, max(dia)
+
+        (ea, da), (eb, db) = shaft_of(ga), shaft_of(gb)
+        return PairGeometry(ga.teeth, gb.teeth, ga.module, ga.pressure_angle, min(ga.face_width, gb.face_width),
+                            youngs_modulus_a=ea, youngs_modulus_b=eb, contact_ratio=mesh.contact_ratio,
+                            shaft_diameter_a=da, shaft_diameter_b=db)  # fmt: skip
+
+    def mesh_stiffness(self, mesh: Mesh, n: int = TABLE_POINTS) -> StiffnessCurve:
+        """The stiffness of ``mesh`` over one mesh cycle, ``n`` samples (N/m); see
+        :class:`~gearrotor.mesh.stiffness.StiffnessCurve`. The rectangular model uses the
+        mesh's contact ratio (:meth:`mesh_geometry`)."""
+        model = mesh.stiffness_model
+        geo = self.pair_geometry(mesh)
+        if mesh.stiffness is None:
+            geo = replace(geo, contact_ratio=self.mesh_geometry(mesh).contact_ratio)
+        return model.curve(geo, n)
+
     @cached_property
     def output_torque(self) -> float:
         """Load torque magnitude at the output node (N m)."""
@@ -309,8 +342,11 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
             raise ConfigError(
                 p, f"gears {ga.name!r} and {gb.name!r} have different pressure angles; a mesh expects equal ones"
             )
-        _positive(m.k_single, f"{p}.k_single", "a positive stiffness in N/m")
-        _positive(m.k_double, f"{p}.k_double", "a positive stiffness in N/m")
+        if m.stiffness is None:
+            _positive(m.k_single, f"{p}.k_single", "a positive stiffness in N/m")
+            _positive(m.k_double, f"{p}.k_double", "a positive stiffness in N/m")
+        else:
+            _validate_stiffness(sys, m, p)
         _positive(m.damping_ratio, f"{p}.damping_ratio", "a number >= 0", allow_zero=True)
         _positive(m.backlash, f"{p}.backlash", "a half backlash >= 0 in m", allow_zero=True)
         _finite(m.gamma0, f"{p}.gamma0", "an angle in rad")
@@ -342,6 +378,8 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
                 f"contact ratio {eps:.4f} ({source}) is outside (1, 2): the rectangular stiffness model "
                 "expects a value in (1, 2), one or two tooth pairs in contact",
             )
+        if m.stiffness is not None:
+            _validate_stiffness_curve(sys, m, f"mesh[{i}]")
 
     for i, bw in enumerate(sys.bows):
         p = f"bow[{i}]"
@@ -408,6 +446,38 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
                 f"eccentricity {e.value:.4g} m exceeds a tenth of the shaft diameter: "
                 f"expected at most {dmin / 10:.4g} m",
             )
+
+
+def _validate_stiffness(sys: System, m: Mesh, p: str) -> None:
+    """A mesh with a stiffness model other than the default rectangular wave."""
+    model = m.stiffness
+    if not isinstance(model, StiffnessModel):
+        raise ConfigError(f"{p}.stiffness", f"expected a model of gearrotor.mesh.stiffness, got {model!r}")
+    for key in ("k_single", "k_double"):
+        if getattr(m, key) is not None:
+            raise ConfigError(
+                f"{p}.{key}",
+                f"belongs to the rectangular stiffness model; the mesh has stiffness = {model.name!r}: "
+                f"expected {key} = None",
+            )
+    model.check(p)
+
+
+def _validate_stiffness_curve(sys: System, m: Mesh, p: str) -> None:
+    """The checks of a stiffness model that need the gear pair (after the mesh's own checks)."""
+    model = m.stiffness
+    if isinstance(model, PotentialEnergy) and m.contact_ratio is not None:
+        raise ConfigError(
+            f"{p}.contact_ratio",
+            'the potential-energy model takes the path of contact from the gear geometry: expected "auto"',
+        )
+    check = getattr(model, "check_geometry", None)
+    if check is not None:
+        check(sys.pair_geometry(m), p)
+    curve = sys.mesh_stiffness(m)
+    if not np.all(np.isfinite(curve.k)) or not curve.min() > 0:
+        raise ConfigError(f"{p}.stiffness", f"the {model.name} model gives a stiffness down to {curve.min():.4g} N/m: "
+                          "expected a positive stiffness over the whole cycle")  # fmt: skip
 
 
 __all__ = ["System", "MeshGeometry"]

@@ -1,0 +1,630 @@
+"""Timoshenko beam finite elements for a shaft along z (SI units throughout).
+
+Degrees of freedom
+------------------
+Every node carries five DOF, in this order (the constants :data:`UX` ... :data:`THETA`):
+
+==========  =====================================================  =====
+``UX``      lateral displacement u_x of the shaft centre            m
+``PSIX``    slope psi_x = du_x/dz (cross-section rotation in x-z)   rad
+``UY``      lateral displacement u_y                                m
+``PSIY``    slope psi_y = du_y/dz (cross-section rotation in y-z)   rad
+``THETA``   torsion theta about +z (deviation from nominal)         rad
+==========  =====================================================  =====
+
+For a Timoshenko element psi is the rotation of the cross-section, which differs from du/dz
+by the shear strain; for Euler-Bernoulli (Phi = 0) it is the slope. Both planes use the same
+sign convention (psi = +du/dz), so the bending matrices of the two planes are identical.
+Global DOF are node-major: DOF ``k`` of node ``i`` is ``5 i + k`` (:attr:`ShaftMatrices.dof`).
+
+Equations of motion
+-------------------
+``M q'' + Omega G q' + K q = f``, with ``G`` the (skew-symmetric) gyroscopic matrix per unit
+spin speed Omega (rad/s, counter-clockwise about +z positive, as in MODEL.md section 2).
+
+Gyroscopic sign convention. The tilts of a cross-section about x and y are
+theta_x = -psi_y, theta_y = psi_x, so its spin axis points along (psi_x, psi_y, 1). Its
+angular momentum about the centre is H = I_p Omega (psi_x, psi_y, 1) + I_d (-psi_y', psi_x', 0),
+and dH/dt = M gives, in the generalised coordinates (psi_x, psi_y),
+
+    I_d psi_x'' + I_p Omega psi_y' = Q_psix,    I_d psi_y'' - I_p Omega psi_x' = Q_psiy,
+
+i.e. the Lagrangian term T_g = +I_p Omega theta_x' theta_y = -I_p Omega psi_x psi_y'
+(equivalently -I_p Omega theta_x theta_y'; the two differ by a total time derivative). So
+``G[psix, psiy] = +I_p``, ``G[psiy, psix] = -I_p``. With this sign a forward whirl (an orbit
+in the sense of the spin) stiffens: forward whirl frequencies rise with |Omega|, backward ones
+fall (:mod:`gearrotor.fe.analysis`, tests/unit/test_beam.py). Note that the form
+-I_p Omega theta_x' theta_y (the dot on the other factor) has the opposite sign.
+
+Element matrices
+----------------
+Timoshenko beam with the interdependent (shear-locking-free) cubic interpolation, as in
+Friswell, Penny, Garvey & Lees, *Dynamics of Rotating Machines* (CUP 2010), section 5.4, and
+Przemieniecki, *Theory of Matrix Structural Analysis* (1968): Phi = 12 E I / (kappa G A l^2).
+Torsion: linear interpolation, G J / l and rho J l / 6 [[2, 1], [1, 2]].
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..model.bow import bow_shape
+from ..model.elements import Bow, Material, Shaft
+from ..model.system import System
+
+#: Index of each DOF within a node.
+UX, PSIX, UY, PSIY, THETA = range(5)
+#: DOF per node.
+N_NODE_DOF = 5
+#: Element DOF of the x-z bending plane, the y-z plane and torsion (of the 10 element DOF).
+PLANE_X = (0, 1, 5, 6)
+PLANE_Y = (2, 3, 7, 8)
+TORSION = (4, 9)
+
+
+# ---------------------------------------------------------------------- sections
+def section_properties(diameter: float, inner_diameter: float = 0.0) -> tuple[float, float, float]:
+    """Area, second moment and polar moment of a hollow circular section.
+
+    Parameters
+    ----------
+    diameter : float
+        Outer diameter d (m).
+    inner_diameter : float
+        Bore d_in (m), 0 for a solid section.
+
+    Returns
+    -------
+    area : float
+        A = pi (d^2 - d_in^2) / 4 (m^2).
+    inertia : float
+        I = pi (d^4 - d_in^4) / 64 (m^4), about a diameter.
+    polar : float
+        J = 2 I (m^4).
+    """
+    if not 0.0 <= inner_diameter < diameter:
+        raise ValueError(f"expected 0 <= inner diameter < outer diameter, got {inner_diameter!r}, {diameter!r} m")
+    area = math.pi * (diameter**2 - inner_diameter**2) / 4.0
+    inertia = math.pi * (diameter**4 - inner_diameter**4) / 64.0
+    return area, inertia, 2.0 * inertia
+
+
+def poisson_ratio(material: Material) -> float:
+    """nu = E / (2 G) - 1 of an isotropic material (-)."""
+    return material.youngs_modulus / (2.0 * material.shear_modulus) - 1.0
+
+
+def hutchinson(nu: float, diameter: float, inner_diameter: float = 0.0) -> float:
+    """Hutchinson's shear coefficient of a hollow circular section (-).
+
+    kappa = 6 (a^2 + b^2)^2 (1 + nu)^2 / [7a^4 + 34a^2b^2 + 7b^4 + nu (12a^4 + 48a^2b^2 + 12b^4)
+    + nu^2 (4a^4 + 16a^2b^2 + 4b^4)], a, b the outer and inner radii
+    (J. R. Hutchinson, J. Appl. Mech. 68 (2001) 87-92). Solid: 6 (1 + nu)^2 / (7 + 12 nu + 4 nu^2).
+
+    Parameters
+    ----------
+    nu : float
+        Poisson's ratio (-).
+    diameter, inner_diameter : float
+        Outer and inner diameter (m).
+    """
+    a2, b2 = (diameter / 2.0) ** 2, (inner_diameter / 2.0) ** 2
+    a4, b4, ab = a2 * a2, b2 * b2, a2 * b2
+    den = (7 * a4 + 34 * ab + 7 * b4) + nu * (12 * a4 + 48 * ab + 12 * b4) + nu**2 * (4 * a4 + 16 * ab + 4 * b4)
+    return 6.0 * (a2 + b2) ** 2 * (1.0 + nu) ** 2 / den
+
+
+def cowper(nu: float, diameter: float, inner_diameter: float = 0.0) -> float:
+    """Cowper's shear coefficient of a hollow circular section (-).
+
+    kappa = 6 (1 + nu)(1 + m^2)^2 / [(7 + 6 nu)(1 + m^2)^2 + (20 + 12 nu) m^2], m = d_in / d
+    (G. R. Cowper, J. Appl. Mech. 33 (1966) 335-340). Solid: 6 (1 + nu) / (7 + 6 nu).
+
+    Parameters
+    ----------
+    nu : float
+        Poisson's ratio (-).
+    diameter, inner_diameter : float
+        Outer and inner diameter (m).
+    """
+    m2 = (inner_diameter / diameter) ** 2
+    return 6.0 * (1.0 + nu) * (1.0 + m2) ** 2 / ((7.0 + 6.0 * nu) * (1.0 + m2) ** 2 + (20.0 + 12.0 * nu) * m2)
+
+
+@dataclass(frozen=True)
+class BeamModel:
+    """Which effects the beam elements include.
+
+    Parameters
+    ----------
+    shear : bool
+        Shear deformation (Timoshenko, Phi = 12 E I / (kappa G A l^2)); ``False`` sets Phi = 0
+        (Euler-Bernoulli or Rayleigh).
+    rotary_inertia : bool
+        Rotary inertia of the cross-sections, and with it their gyroscopic matrix (both come
+        from the same kinetic energy of the cross-section rotation); ``False`` leaves only the
+        translational mass and no shaft gyroscopics (disks keep theirs).
+    shear_coefficient : callable or float
+        kappa (-): a function (nu, d, d_in) -> kappa such as :func:`hutchinson` (the default)
+        or :func:`cowper`, or one number for every element.
+    """
+
+    shear: bool = True
+    rotary_inertia: bool = True
+    shear_coefficient: Callable[[float, float, float], float] | float = hutchinson
+
+    def kappa(self, material: Material, diameter: float, inner_diameter: float) -> float:
+        """The shear coefficient of a section (-)."""
+        k = self.shear_coefficient
+        return float(k) if isinstance(k, (int, float)) else float(k(poisson_ratio(material), diameter, inner_diameter))
+
+    def phi(self, length: float, diameter: float, inner_diameter: float, material: Material) -> float:
+        """Shear factor Phi = 12 E I / (kappa G A l^2) of an element (-); 0 without shear."""
+        if not self.shear:
+            return 0.0
+        area, inertia, _ = section_properties(diameter, inner_diameter)
+        kappa = self.kappa(material, diameter, inner_diameter)
+        return 12.0 * material.youngs_modulus * inertia / (kappa * material.shear_modulus * area * length**2)
+
+
+#: Shear and rotary inertia (Hutchinson's kappa).
+TIMOSHENKO = BeamModel()
+#: Rotary inertia without shear.
+RAYLEIGH = BeamModel(shear=False)
+#: Neither shear nor rotary inertia (nor shaft gyroscopics).
+EULER_BERNOULLI = BeamModel(shear=False, rotary_inertia=False)
+
+
+# ---------------------------------------------------------------------- one plane (w, psi at two nodes)
+def bending_stiffness(ei: float, length: float, phi: float = 0.0) -> np.ndarray:
+    """4x4 bending stiffness of one plane, DOF (w1, psi1, w2, psi2) (N/m, N, N m).
+
+    EI / ((1 + Phi) l^3) [[12, 6l, -12, 6l], [6l, (4+Phi) l^2, -6l, (2-Phi) l^2], ...].
+
+    Parameters
+    ----------
+    ei : float
+        Bending stiffness E I (N m^2).
+    length : float
+        Element length l (m).
+    phi : float
+        Shear factor Phi (-), 0 for Euler-Bernoulli.
+    """
+    l = length
+    return (ei / ((1.0 + phi) * l**3)) * np.array(
+        [
+            [12.0, 6.0 * l, -12.0, 6.0 * l],
+            [6.0 * l, (4.0 + phi) * l * l, -6.0 * l, (2.0 - phi) * l * l],
+            [-12.0, -6.0 * l, 12.0, -6.0 * l],
+            [6.0 * l, (2.0 - phi) * l * l, -6.0 * l, (4.0 + phi) * l * l],
+        ]
+    )
+
+
+def translational_mass(rho_a: float, length: float, phi: float = 0.0) -> np.ndarray:
+    """4x4 consistent translational mass of one plane, DOF (w1, psi1, w2, psi2) (kg, kg m, kg m^2).
+
+    rho A l / (1 + Phi)^2 times the Timoshenko coefficients m1 ... m6 (Friswell et al. 2010,
+    eq. 5.113); Phi = 0 gives rho A l / 420 [[156, 22l, 54, -13l], ...].
+
+    Parameters
+    ----------
+    rho_a : float
+        Mass per unit length rho A (kg/m).
+    length : float
+        Element length l (m).
+    phi : float
+        Shear factor Phi (-).
+    """
+    l, p = length, phi
+    m1 = 13 / 35 + 7 * p / 10 + p * p / 3
+    m2 = 11 / 210 + 11 * p / 120 + p * p / 24
+    m3 = 9 / 70 + 3 * p / 10 + p * p / 6
+    m4 = 13 / 420 + 3 * p / 40 + p * p / 24
+    m5 = 1 / 105 + p / 60 + p * p / 120
+    m6 = 1 / 140 + p / 60 + p * p / 120
+    return (rho_a * l / (1.0 + p) ** 2) * np.array(
+        [
+            [m1, m2 * l, m3, -m4 * l],
+            [m2 * l, m5 * l * l, m4 * l, -m6 * l * l],
+            [m3, m4 * l, m1, -m2 * l],
+            [-m4 * l, -m6 * l * l, -m2 * l, m5 * l * l],
+        ]
+    )
+
+
+def rotary_mass(rho_i: float, length: float, phi: float = 0.0) -> np.ndarray:
+    """4x4 consistent rotary inertia of one plane, DOF (w1, psi1, w2, psi2).
+
+    rho I / (l (1 + Phi)^2) times the coefficients m7 ... m10 (Friswell et al. 2010, eq. 5.113),
+    i.e. rho I times the integral of N_psi^T N_psi over the element; Phi = 0 gives
+    rho I / (30 l) [[36, 3l, -36, 3l], [3l, 4l^2, -3l, -l^2], ...].
+
+    Parameters
+    ----------
+    rho_i : float
+        Diametral inertia per unit length rho I (kg m).
+    length : float
+        Element length l (m).
+    phi : float
+        Shear factor Phi (-).
+    """
+    l, p = length, phi
+    m7 = 6 / 5
+    m8 = 1 / 10 - p / 2
+    m9 = 2 / 15 + p / 6 + p * p / 3
+    m10 = 1 / 30 + p / 6 - p * p / 6
+    return (rho_i / (l * (1.0 + p) ** 2)) * np.array(
+        [
+            [m7, m8 * l, -m7, m8 * l],
+            [m8 * l, m9 * l * l, -m8 * l, -m10 * l * l],
+            [-m7, -m8 * l, m7, -m8 * l],
+            [m8 * l, -m10 * l * l, -m8 * l, m9 * l * l],
+        ]
+    )
+
+
+# ---------------------------------------------------------------------- the 10-DOF element
+def _element_data(length, diameter, inner_diameter, material, model):
+    area, inertia, polar = section_properties(diameter, inner_diameter)
+    phi = model.phi(length, diameter, inner_diameter, material)
+    return area, inertia, polar, phi
+
+
+def _place(out: np.ndarray, block: np.ndarray, rows, cols) -> None:
+    out[np.ix_(rows, cols)] += block
+
+
+def element_stiffness(
+    length: float, diameter: float, inner_diameter: float, material: Material, model: BeamModel = TIMOSHENKO
+) -> np.ndarray:
+    """10x10 stiffness of a shaft element: bending in both planes and torsion G J / l.
+
+    Parameters
+    ----------
+    length : float
+        Element length (m).
+    diameter, inner_diameter : float
+        Outer diameter and bore (m).
+    material : Material
+        E (Pa), G (Pa), density (kg/m^3).
+    model : BeamModel
+        Shear on or off.
+
+    Returns
+    -------
+    (10, 10) ndarray
+        DOF (ux, psix, uy, psiy, theta) of node 1, then of node 2 (SI).
+    """
+    _, inertia, polar, phi = _element_data(length, diameter, inner_diameter, material, model)
+    k = np.zeros((10, 10))
+    kb = bending_stiffness(material.youngs_modulus * inertia, length, phi)
+    _place(k, kb, PLANE_X, PLANE_X)
+    _place(k, kb, PLANE_Y, PLANE_Y)
+    kt = material.shear_modulus * polar / length
+    _place(k, kt * np.array([[1.0, -1.0], [-1.0, 1.0]]), TORSION, TORSION)
+    return k
+
+
+def element_mass(
+    length: float, diameter: float, inner_diameter: float, material: Material, model: BeamModel = TIMOSHENKO
+) -> np.ndarray:
+    """10x10 consistent mass of a shaft element: translational + rotary (if on) + torsion.
+
+    Torsion: rho J l / 6 [[2, 1], [1, 2]]. Parameters and DOF as :func:`element_stiffness`.
+    """
+    area, inertia, polar, phi = _element_data(length, diameter, inner_diameter, material, model)
+    rho = material.density
+    mb = translational_mass(rho * area, length, phi)
+    if model.rotary_inertia:
+        mb = mb + rotary_mass(rho * inertia, length, phi)
+    m = np.zeros((10, 10))
+    _place(m, mb, PLANE_X, PLANE_X)
+    _place(m, mb, PLANE_Y, PLANE_Y)
+    _place(m, rho * polar * length / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]]), TORSION, TORSION)
+    return m
+
+
+def element_gyroscopic(
+    length: float,
+    diameter: float,
+    inner_diameter: float,
+    material: Material,
+    model: BeamModel = TIMOSHENKO,
+    speed: float = 1.0,
+) -> np.ndarray:
+    """10x10 gyroscopic matrix Omega G_e of a shaft element at spin speed ``speed``.
+
+    With the polar inertia per unit length rho J = 2 rho I and R the integral of
+    N_psi^T N_psi (so that rho I R is :func:`rotary_mass`), G_e couples the planes:
+    ``Omega 2 rho I R`` in the (x-plane rows, y-plane columns) block and its negative in the
+    (y, x) block; skew-symmetric. Sign convention: see the module docstring (forward whirl
+    stiffens). Zero when the model has no rotary inertia.
+
+    Parameters
+    ----------
+    speed : float
+        Spin speed Omega (rad/s, CCW about +z positive); 1 gives G per unit speed (kg m^2).
+    Other parameters as :func:`element_stiffness`.
+    """
+    g = np.zeros((10, 10))
+    if not model.rotary_inertia:
+        return g
+    _, inertia, _, phi = _element_data(length, diameter, inner_diameter, material, model)
+    block = speed * rotary_mass(2.0 * material.density * inertia, length, phi)
+    _place(g, block, PLANE_X, PLANE_Y)
+    _place(g, -block, PLANE_Y, PLANE_X)
+    return g
+
+
+# ---------------------------------------------------------------------- a whole shaft
+@dataclass(frozen=True)
+class ShaftMatrices:
+    """The global matrices of one shaft: ``M q'' + Omega G q' + K q = f``.
+
+    Unpacks as ``M, K, G = assemble_shaft(...)``.
+
+    Attributes
+    ----------
+    M : (n_dof, n_dof) ndarray
+        Mass (kg, kg m, kg m^2 by DOF).
+    K : (n_dof, n_dof) ndarray
+        Stiffness (N/m, N, N m by DOF).
+    G : (n_dof, n_dof) ndarray
+        Gyroscopic matrix per unit spin speed (kg m^2 on the slopes); skew-symmetric.
+    z : (n_nodes,) ndarray
+        Axial position of each FE node from the shaft's first node (m).
+    shaft_nodes : (n_shaft_nodes,) int ndarray
+        The FE node (0-based) of each node of the :class:`~gearrotor.model.elements.Shaft`.
+    model : BeamModel
+        The element model used.
+    """
+
+    M: np.ndarray
+    K: np.ndarray
+    G: np.ndarray
+    z: np.ndarray
+    shaft_nodes: np.ndarray
+    model: BeamModel = field(default=TIMOSHENKO)
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        return iter((self.M, self.K, self.G))
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of FE nodes."""
+        return int(self.z.shape[0])
+
+    @property
+    def n_dof(self) -> int:
+        """Number of DOF, 5 per node."""
+        return N_NODE_DOF * self.n_nodes
+
+    @property
+    def dof(self) -> np.ndarray:
+        """(n_nodes, 5) int array: global index of (ux, psix, uy, psiy, theta) of each node."""
+        return np.arange(self.n_dof, dtype=np.int64).reshape(self.n_nodes, N_NODE_DOF)
+
+    def index(self, node: int, which: int) -> int:
+        """Global index of DOF ``which`` (:data:`UX` ...) of FE node ``node`` (0-based, negative from the end)."""
+        return int(self.dof[node, which])
+
+
+def assemble_shaft(shaft: Shaft, model: BeamModel = TIMOSHENKO, elements_per_segment: int = 1) -> ShaftMatrices:
+    """Global mass, stiffness and gyroscopic matrices of one shaft.
+
+    Each segment of the shaft (its length, outer diameter and bore) becomes
+    ``elements_per_segment`` equal elements, so hollow and stepped shafts follow their
+    segments. Nothing is attached: add disks and bearings with :func:`add_disk`,
+    :func:`add_bearing`.
+
+    Parameters
+    ----------
+    shaft : Shaft
+        Segment lengths (m), outer and inner diameters (m), material.
+    model : BeamModel
+        :data:`TIMOSHENKO` (the default), :data:`RAYLEIGH`, :data:`EULER_BERNOULLI` or another.
+    elements_per_segment : int
+        Elements per shaft segment (>= 1).
+
+    Returns
+    -------
+    ShaftMatrices
+        M, K, G (per unit spin speed), node positions and the node map; unpacks as (M, K, G).
+    """
+    if not isinstance(elements_per_segment, int) or elements_per_segment < 1:
+        raise ValueError(f"elements_per_segment must be an integer >= 1, got {elements_per_segment!r}")
+    nseg = len(shaft.segment_lengths)
+    if nseg < 1 or len(shaft.outer_diameters) != nseg or len(shaft.inner_diameters) != nseg:
+        raise ValueError(f"shaft {shaft.name!r}: expected one outer and inner diameter per segment ({nseg})")
+    n_el = nseg * elements_per_segment
+    n = N_NODE_DOF * (n_el + 1)
+    M, K, G = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+    z = [0.0]
+    e = 0
+    for l_seg, d, di in zip(shaft.segment_lengths, shaft.outer_diameters, shaft.inner_diameters):
+        if not l_seg > 0:
+            raise ValueError(f"shaft {shaft.name!r}: segment lengths must be positive, got {l_seg!r} m")
+        l = l_seg / elements_per_segment
+        ke = element_stiffness(l, d, di, shaft.material, model)
+        me = element_mass(l, d, di, shaft.material, model)
+        ge = element_gyroscopic(l, d, di, shaft.material, model)
+        for _ in range(elements_per_segment):
+            sl = slice(N_NODE_DOF * e, N_NODE_DOF * (e + 2))
+            K[sl, sl] += ke
+            M[sl, sl] += me
+            G[sl, sl] += ge
+            z.append(z[-1] + l)
+            e += 1
+    shaft_nodes = np.arange(0, n_el + 1, elements_per_segment, dtype=np.int64)
+    return ShaftMatrices(M, K, G, np.asarray(z), shaft_nodes, model)
+
+
+def add_disk(
+    fe: ShaftMatrices,
+    node: int,
+    mass: float,
+    polar_inertia: float = 0.0,
+    diametral_inertia: float | None = None,
+) -> ShaftMatrices:
+    """A copy of ``fe`` with a rigid disk (or a point mass) at FE node ``node``.
+
+    The disk adds ``mass`` to u_x and u_y, ``diametral_inertia`` to psi_x and psi_y,
+    ``polar_inertia`` to theta, and its gyroscopic coupling I_p (G[psix, psiy] = +I_p,
+    G[psiy, psix] = -I_p per unit speed; module docstring).
+
+    Parameters
+    ----------
+    node : int
+        FE node (0-based; negative counts from the end).
+    mass : float
+        Mass (kg).
+    polar_inertia : float
+        I_p about the spin axis (kg m^2).
+    diametral_inertia : float or None
+        I_d about a diameter (kg m^2); ``None`` takes I_p / 2 (a thin disk).
+    """
+    i_d = polar_inertia / 2.0 if diametral_inertia is None else diametral_inertia
+    if min(mass, polar_inertia, i_d) < 0:
+        raise ValueError("disk mass and inertias must be >= 0")
+    M, G = fe.M.copy(), fe.G.copy()
+    ux, px, uy, py, th = fe.dof[node]
+    M[ux, ux] += mass
+    M[uy, uy] += mass
+    M[px, px] += i_d
+    M[py, py] += i_d
+    M[th, th] += polar_inertia
+    G[px, py] += polar_inertia
+    G[py, px] -= polar_inertia
+    return replace(fe, M=M, G=G)
+
+
+def add_bearing(fe: ShaftMatrices, node: int, kx: float, ky: float) -> ShaftMatrices:
+    """A copy of ``fe`` with a linear bearing to ground at FE node ``node``: kx, ky (N/m) on u_x, u_y."""
+    K = fe.K.copy()
+    ux, _, uy, _, _ = fe.dof[node]
+    K[ux, ux] += kx
+    K[uy, uy] += ky
+    return replace(fe, K=K)
+
+
+def point_load(
+    fe: ShaftMatrices,
+    node: int,
+    fx: float = 0.0,
+    fy: float = 0.0,
+    moment_x: float = 0.0,
+    moment_y: float = 0.0,
+    torque: float = 0.0,
+) -> np.ndarray:
+    """A load vector with generalised forces at FE node ``node``.
+
+    Parameters
+    ----------
+    fx, fy : float
+        Forces along x and y (N), on u_x, u_y.
+    moment_x, moment_y : float
+        Bending moments in the x-z and y-z planes (N m), the generalised forces on psi_x and
+        psi_y (in global components: moment_x is M_y, moment_y is -M_x).
+    torque : float
+        Torque about +z (N m), on theta.
+    """
+    f = np.zeros(fe.n_dof)
+    f[fe.dof[node]] = [fx, moment_x, fy, moment_y, torque]
+    return f
+
+
+def rotate_lateral(q: np.ndarray, angle: float) -> np.ndarray:
+    """Rotate the lateral pairs (u_x, u_y) and (psi_x, psi_y) of a DOF vector by ``angle`` (rad, CCW).
+
+    The bow turns with the shaft: its shape at shaft angle phi is ``rotate_lateral(q0, phi)``.
+    """
+    q = np.asarray(q, dtype=float).reshape(-1, N_NODE_DOF)
+    c, s = math.cos(angle), math.sin(angle)
+    out = q.copy()
+    out[:, UX] = c * q[:, UX] - s * q[:, UY]
+    out[:, UY] = s * q[:, UX] + c * q[:, UY]
+    out[:, PSIX] = c * q[:, PSIX] - s * q[:, PSIY]
+    out[:, PSIY] = s * q[:, PSIX] + c * q[:, PSIY]
+    return out.reshape(-1)
+
+
+# ---------------------------------------------------------------------- bow as nodal displacement and slope
+def bow_dofs(system: System, bow: Bow, fe: ShaftMatrices | None = None) -> np.ndarray:
+    """The bow of one shaft as an FE DOF vector (displacements and slopes), in the shaft frame.
+
+    The unstressed centreline at shaft angle 0 (MODEL.md section 3): u = rho(z) (cos psi, sin psi),
+    psi_xy = rho'(z) (cos psi, sin psi), theta = 0; :func:`rotate_lateral` turns it with the
+    shaft. ``single-bend`` and ``double-bend`` use the analytic half and full sine between the
+    outermost bearings, rho = c sin(n pi xi), rho' = c n pi / (z1 - z0) cos(n pi xi), with c
+    scaled as :func:`gearrotor.model.bow.bow_shape` does (the largest |rho| at the shaft's nodes
+    is the magnitude), so the displacements at the shaft's nodes equal the chain model's. Both
+    are zero outside the bearings; at a bearing node the slope is the one of the span (the
+    shape has a kink there, which the C1 element interpolation rounds off over the adjacent
+    overhang element). ``kink`` and ``custom`` are defined at the shaft's nodes only: their
+    slopes are estimated from the nodal values by :func:`numpy.gradient` (second order), and
+    they need FE nodes on the shaft's nodes (``elements_per_segment = 1``).
+
+    Parameters
+    ----------
+    system : System
+        The system that holds the bent shaft and its bearings.
+    bow : Bow
+        The bow.
+    fe : ShaftMatrices or None
+        The FE model of that shaft; ``None`` uses one element per segment.
+
+    Returns
+    -------
+    (5 n_nodes,) ndarray
+        The DOF vector (m, rad), node-major as :attr:`ShaftMatrices.dof`.
+    """
+    si = system.shaft_index(bow.shaft)
+    shaft = system.shafts[si]
+    first = system.shaft_first_node[si]
+    z_shaft = np.asarray(shaft.node_positions)
+    z = z_shaft if fe is None else np.asarray(fe.z)
+    if fe is not None and not np.allclose(z[np.asarray(fe.shaft_nodes)], z_shaft, rtol=0, atol=1e-12):
+        raise ValueError(f"the FE model does not match the nodes of shaft {bow.shaft!r}")
+    out = np.zeros((z.shape[0], N_NODE_DOF))
+    if bow.shape in ("single-bend", "double-bend"):
+        brg = sorted(b.node - first for b in system.bearings if first <= b.node < first + shaft.n_nodes)
+        if len(brg) < 2:
+            raise ValueError(f"shape {bow.shape!r} needs two bearings on shaft {bow.shaft!r}")
+        z0, z1 = z_shaft[brg[0]], z_shaft[brg[-1]]
+        n_half = 1 if bow.shape == "single-bend" else 2
+        xi_nodes = (z_shaft - z0) / (z1 - z0)
+        inside_nodes = (xi_nodes >= 0) & (xi_nodes <= 1)
+        peak = np.max(np.abs(np.where(inside_nodes, np.sin(n_half * math.pi * np.clip(xi_nodes, 0, 1)), 0.0)))
+        if peak == 0:
+            return out.reshape(-1)
+        c = bow.magnitude / peak
+        tol = 1e-12 * (z1 - z0)
+        xi = (z - z0) / (z1 - z0)
+        inside = (z >= z0 - tol) & (z <= z1 + tol)
+        rho = np.where(inside, c * np.sin(n_half * math.pi * xi), 0.0)
+        slope = np.where(inside, c * n_half * math.pi / (z1 - z0) * np.cos(n_half * math.pi * xi), 0.0)
+        cpsi, spsi = math.cos(bow.phase), math.sin(bow.phase)
+        out[:, UX], out[:, UY] = rho * cpsi, rho * spsi
+        out[:, PSIX], out[:, PSIY] = slope * cpsi, slope * spsi
+        return out.reshape(-1)
+    if fe is not None and fe.n_nodes != shaft.n_nodes:
+        raise ValueError(f"a {bow.shape!r} bow is defined at the shaft's nodes: expected elements_per_segment = 1")
+    rho, psi = bow_shape(system, bow)
+    bx, by = rho * np.cos(psi), rho * np.sin(psi)
+    out[:, UX], out[:, UY] = bx, by
+    out[:, PSIX] = np.gradient(bx, z_shaft, edge_order=2) if len(z_shaft) > 2 else np.gradient(bx, z_shaft)
+    out[:, PSIY] = np.gradient(by, z_shaft, edge_order=2) if len(z_shaft) > 2 else np.gradient(by, z_shaft)
+    return out.reshape(-1)
+
+
+__all__ = [
+    "UX", "PSIX", "UY", "PSIY", "THETA", "N_NODE_DOF", "section_properties", "poisson_ratio", "hutchinson", "cowper",
+    "BeamModel", "TIMOSHENKO", "RAYLEIGH", "EULER_BERNOULLI", "bending_stiffness", "translational_mass",
+    "rotary_mass", "element_stiffness", "element_mass", "element_gyroscopic", "ShaftMatrices", "assemble_shaft",
+    "add_disk", "add_bearing", "point_load", "rotate_lateral", "bow_dofs",
+]  # fmt: skip
