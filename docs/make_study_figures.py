@@ -15,10 +15,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-import gearrotor as gr  # noqa: E402
-import tests.unit.study_systems as ks  # noqa: E402
-from gearrotor.plot.sweeps import save_png  # noqa: E402
-from gearrotor.studies import (  # noqa: E402
+import gearrotor as gr
+import tests.unit.study_systems as ks
+from gearrotor.plot.sweeps import save_png
+from gearrotor.studies import (
     BowTolerance,
     SweepOptions,
     Uniform,

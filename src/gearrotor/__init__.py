@@ -15,7 +15,6 @@ Campbell diagram, spectra, Poincaré sections, indicators), :mod:`gearrotor.stud
 """
 
 from . import _jit  # noqa: F401  (first: the kernel cache location, before any kernel is compiled)
-from . import analysis
 from ._version import __version__
 from .errors import ConfigError, GearRotorError, SimulationError
 from .model import presets
@@ -25,8 +24,18 @@ from .results import Result, load
 from .simulation import Simulation, SimulationOptions, simulate
 from .solvers.base import SolverOptions
 
+
+def __getattr__(name: str):
+    """The sub-packages ``analysis`` and ``studies`` are imported on first use (start-up time)."""
+    if name in ("analysis", "studies"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'gearrotor' has no attribute {name!r}")
+
+
 __all__ = [
-    "__version__", "analysis", "ConfigError", "GearRotorError", "SimulationError", "presets", "Bearing", "Bow", "Disk",
+    "__version__", "analysis", "studies", "ConfigError", "GearRotorError", "SimulationError", "presets", "Bearing", "Bow", "Disk",
     "Drive", "Eccentricity", "Gear", "Material", "Mesh", "Shaft", "rpm", "System", "Result", "load",
     "Simulation", "SimulationOptions", "simulate", "SolverOptions",
 ]  # fmt: skip

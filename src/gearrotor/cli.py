@@ -2,7 +2,8 @@
 
 Commands: ``paper`` (the paper's study, :func:`gearrotor.studies.run_paper_study`),
 ``simulate`` (one TOML configuration), ``config`` (a preset as commented TOML) and ``info``
-(the metrics of a saved result). Errors of the input end with one line ``error: <message>``
+(the metrics of a saved result), ``sweep`` (a study described in TOML, on local cores or a Dask
+cluster, :func:`gearrotor.studies.run_study`). Errors of the input end with one line ``error: <message>``
 on stderr: exit code 2 for bad input (:class:`~gearrotor.ConfigError` and usage errors), 1
 when a simulation fails (:class:`~gearrotor.SimulationError`) or a file cannot be written.
 """

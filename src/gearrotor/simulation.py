@@ -32,9 +32,9 @@ class SimulationOptions:
     duration : float
         Recorded steady-state time (s).
     sample_dt : float
-        Output interval (s). The default, 10 us (100 kHz, 120 samples per mesh period of
-        the paper preset), keeps the DTE peak-to-peak within 0.1 % of a 2.5 us sampling;
-        20 us, synchronous with the mesh, misses the peaks of the healthy case by 9 %.
+        Output interval (s). The default, 10 us (100 kHz, 120 samples per mesh period of the
+        paper preset, above 3 times its highest natural frequency), keeps the DTE peak-to-peak
+        within 0.1 % of a 2.5 us sampling; 20 us misses the peaks of the healthy case by 9 %.
     solver : SolverOptions
         Integrator and its step or tolerances.
     with_velocity : bool

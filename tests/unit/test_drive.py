@@ -101,3 +101,23 @@ def test_static_transmission_error_appears_in_the_rotational_te():
     plain = gr.simulate(replace(slow, meshes=(replace(m, static_te=()),)),
                         gr.SimulationOptions(transient=0.0, duration=0.06, sample_dt=1e-4)).ds  # fmt: skip
     assert np.mean(resid[100:]) == pytest.approx(float(plain["te"].isel(mesh=0)[100:].mean()), rel=1e-3)
+
+
+def test_motor_and_load_inertias_set_the_torsional_boundary_conditions():
+    """Rotor inertias at the input and output nodes: with a huge motor inertia the input end is
+    effectively held, so the torsional modes approach those of the `speed` law; the inertias are
+    added to the nodes and round-trip through the config."""
+    from gearrotor.config import dumps, loads
+    from gearrotor.dynamics.assembly import NF_J, assemble
+
+    s = gr.presets.paper()
+    rig = replace(s, drive=replace(s.drive, input_inertia=1e3, output_inertia=2e-3))
+    a0, a1 = assemble(s), assemble(rig)
+    assert a1.node_f[0, NF_J] - a0.node_f[0, NF_J] == pytest.approx(1e3)
+    assert a1.node_f[10, NF_J] - a0.node_f[10, NF_J] == pytest.approx(2e-3)
+    held = replace(s, drive=replace(s.drive, law="speed", output_inertia=2e-3))
+    f_rig = gr.Simulation(rig).natural_frequencies
+    f_held = gr.Simulation(held).natural_frequencies
+    # torque law with a 1000 kg m^2 motor: rigid mode near 0, the rest as with the input held
+    np.testing.assert_allclose(f_rig[1:8], f_held[:7], rtol=1e-4)
+    assert loads(dumps(rig))[0] == rig

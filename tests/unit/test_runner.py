@@ -72,7 +72,7 @@ def test_case_seed_and_token_are_deterministic():
     assert Case("c2", {"x": 1.0}).seed != a.seed
     assert Case("c1", {"x": 2.0}).token != a.token
     s = small_pair(bow=1e-5)
-    s.shaft_speeds  # a cached property filled in one copy only must not change the token
+    _ = s.shaft_speeds  # a cached property filled in one copy only must not change the token
     p1 = Case("c", {}, SimulationCase(s, SHORT))
     p2 = Case("c", {}, SimulationCase(small_pair(bow=1e-5), SHORT))
     assert p1.token == p2.token
@@ -125,10 +125,10 @@ def test_dask_local_cluster_gives_the_same_results_as_the_local_runner(tmp_path)
     distributed = pytest.importorskip("distributed")
     cases = bow_cases(4)
     local = run_cases(cases, simulate_case, tmp_path / "local", workers=1, progress=False)
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster:
-        with distributed.Client(cluster) as client:
-            remote = run_cases(cases, simulate_case, tmp_path / "dask", scheduler=client, progress=False)
-            assert client.status == "running"  # a client given is left open
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None)
+    with cluster, distributed.Client(cluster) as client:
+        remote = run_cases(cases, simulate_case, tmp_path / "dask", scheduler=client, progress=False)
+        assert client.status == "running"  # a client given is left open
     assert metrics_of(remote) == metrics_of(local)
     a, b = CaseStore(tmp_path / "local"), CaseStore(tmp_path / "dask")
     for c in cases:

@@ -52,8 +52,8 @@ def test_frequency_sweep_of_the_backlash_oscillator_shows_the_B5_hysteresis(ks_r
     omegas, fr = ks_response
     X = {d: fr.metric("dte_p2p", d) / 2 / B0 for d in ("up", "down")}  # B5's X: half the peak-to-peak of x
     at = {o: i for i, o in enumerate(omegas)}
-    assert X["up"][at[0.725]] < 0.15 < 0.3 < X["up"][at[0.75]]
-    assert X["down"][at[0.575]] < 0.1 < 0.4 < X["down"][at[0.6]]
+    assert X["up"][at[0.725]] < 0.15 and X["up"][at[0.75]] > 0.3
+    assert X["down"][at[0.575]] < 0.1 and X["down"][at[0.6]] > 0.4
     for o in (0.6, 0.65, 0.7, 0.725):  # two coexisting steady states
         assert X["down"][at[o]] > 3 * X["up"][at[o]]
     for o in (0.55, 0.575, 0.75, 0.8):  # one
@@ -305,3 +305,14 @@ def test_with_bow_folds_negative_magnitudes():
     assert replace(with_bow(gr.presets.paper(), "gear_shaft", 1e-5), name="x").bows[0].shape == "single-bend"
     with pytest.raises(ConfigError, match="no shaft named"):
         with_bow(s, "nonesuch", 1e-5)
+
+
+def test_a_sweep_on_a_dask_cluster_gives_the_same_results_as_the_local_runner():
+    distributed = pytest.importorskip("distributed")
+    speeds = [ks_speed(o) for o in (0.6, 0.75)]
+    opts = SweepOptions(settle_periods=40, record_periods=8, samples_per_period=32)
+    local = frequency_sweep(ks_system, speeds, options=opts, workers=2)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cl:
+        remote = frequency_sweep(ks_system, speeds, options=opts, scheduler=cl.scheduler_address)
+    for v in ("dte_rms", "dte_p2p", "poincare", "status"):
+        np.testing.assert_array_equal(remote.ds[v].values, local.ds[v].values)

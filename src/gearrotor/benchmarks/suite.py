@@ -68,9 +68,9 @@ def single_case(quick: bool = False) -> dict:
     system = _system()
     opts = SimulationOptions(transient=transient, duration=duration)
     simulate(system, replace(opts, transient=0.0, duration=0.001))  # load the compiled kernels
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = simulate(system, opts)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     s = res.summary()
     # converged reference: halve the step until the RMS changes by < 0.01 %
     dt = float(res.ds.attrs["dt"])
@@ -86,8 +86,10 @@ def single_case(quick: bool = False) -> dict:
     fm = _mesh_frequency(system)
     return {
         "wall_s": wall,
+        "cpu_s": cpu,
         "simulated_s": transient + duration,
         "mesh_periods_per_s": (transient + duration) * fm / wall,
+        "mesh_periods_per_cpu_s": (transient + duration) * fm / cpu,
         "dt_s": dt,
         "rhs_evaluations": int(res.ds.attrs["rhs_evaluations"]),
         "rhs_evaluations_per_mesh_period": int(res.ds.attrs["rhs_evaluations"]) / ((transient + duration) * fm),
@@ -106,14 +108,16 @@ def baseline(quick: bool = False) -> dict:
     span = SPANS[quick]["baseline"]
     system = _system()
     y0 = Simulation(system).initial_state()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     _, _, stats = simulate_baseline(system, (0.0, span), y0=y0, sample_dt=1e-5)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     fm = _mesh_frequency(system)
     return {
         "wall_s": wall,
+        "cpu_s": cpu,
         "simulated_s": span,
         "mesh_periods_per_s": span * fm / wall,
+        "mesh_periods_per_cpu_s": span * fm / cpu,
         "rhs_evaluations": int(stats["rhs_evaluations"]),
         "rhs_evaluations_per_mesh_period": int(stats["rhs_evaluations"]) / (span * fm),
         "method": "scipy.integrate.solve_ivp DOP853, rtol 1e-6, atol 1e-12, max_step = T_mesh/20",

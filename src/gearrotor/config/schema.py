@@ -331,6 +331,8 @@ def _drive(t: _Table) -> Drive:
         output_torque=t.auto("output_torque", "torque"),
         motor_slope=t.quantity("motor_slope", "torsional_damping", 0.0),
         speed_ramp=t.quantity("speed_ramp", "angular_acceleration", 0.0),
+        input_inertia=t.quantity("input_inertia", "inertia", 0.0),
+        output_inertia=t.quantity("output_inertia", "inertia", 0.0),
     )
     t.finish()
     return d

@@ -163,6 +163,8 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
                        'N m, opposing the rotation; "auto" balances the input'))  # fmt: skip
     L.append(_line("motor_slope", d.motor_slope, "N m s/rad, for law = motor"))
     L.append(_line("speed_ramp", d.speed_ramp, "rad/s^2, nominal speed = input_speed + speed_ramp * t"))
+    L.append(_line("input_inertia", d.input_inertia, "kg m^2, motor rotor at the input node"))
+    L.append(_line("output_inertia", d.output_inertia, "kg m^2, load (brake) at the output node"))
     so = options.solver
     L += ["", "[simulation]",
           _line("transient", options.transient, "s, simulated and discarded first"),

@@ -155,6 +155,9 @@ def assemble(system: System) -> Assembly:
     for dk in system.disks:
         node_f[dk.node - 1, NF_M] += dk.mass
         node_f[dk.node - 1, NF_J] += dk.polar_inertia
+    node_f[system.drive.input_node - 1, NF_J] += system.drive.input_inertia
+    if system.drive.output_node is not None:
+        node_f[system.drive.output_node - 1, NF_J] += system.drive.output_inertia
     for i in range(n):
         if node_f[i, NF_M] <= 0 or node_f[i, NF_J] <= 0:
             raise ConfigError(f"node {i + 1}", "has no mass or no polar inertia: give the shaft a density or add a disk")

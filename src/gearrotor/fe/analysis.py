@@ -82,7 +82,7 @@ class BeamModes:
     torsional : (n,) ndarray
         Share of each mode's kinetic energy in the torsion DOF (-).
     rigid : (n,) bool ndarray
-        Zero-frequency (rigid-body) modes: frequency below 1e-6 of the largest.
+        Zero-frequency (rigid-body) modes: |K v| <= 1e-10 |K| |v| (infinity norms).
     shapes : (n_dof, n) complex ndarray
         Mode shapes on the full DOF vector (held DOF zero), largest |entry| 1.
     """
@@ -189,7 +189,11 @@ def beam_modes(
     full = np.zeros((fe.n_dof, nf), dtype=complex)
     full[free] = vec
     w, h = _whirl_operators(fe)
-    rigid = freq < 1e-6 * max(float(freq.max(initial=0.0)), 1e-300)
+    # rigid-body modes: K v vanishes to round-off (a frequency threshold would fail on shafts
+    # with very light elements, whose highest frequencies are enormous)
+    k_norm = np.linalg.norm(K, np.inf) if nf else 0.0
+    residual = np.abs(K @ vec).max(axis=0, initial=0.0)
+    rigid = residual <= 1e-10 * k_norm * np.abs(vec).max(axis=0, initial=0.0)
     full = _split_degenerate(full, freq, rigid, w, h)
     mw = w[:, None] * full
     norm = np.real(np.sum(np.conj(full) * mw, axis=0))

@@ -332,6 +332,10 @@ class Drive:
         input_speed + speed_ramp * t (a run-up, or a run-down if negative). With the
         ``speed`` law the input follows it exactly, with ``motor`` it is tracked through the
         slope.
+    input_inertia, output_inertia : float
+        Polar inertia of the motor rotor at the input node and of the load (brake, generator)
+        at the output node (kg m^2), added to those nodes: the torsional boundary conditions
+        of a real test rig. 0 (the paper) for none.
     """
 
     input_node: int
@@ -342,6 +346,8 @@ class Drive:
     law: str = "torque"
     motor_slope: float = 0.0
     speed_ramp: float = 0.0
+    input_inertia: float = 0.0
+    output_inertia: float = 0.0
 
 
 def rpm(value: float) -> float:

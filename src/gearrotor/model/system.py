@@ -318,6 +318,10 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         _positive(d.output_torque, "drive.output_torque", "a torque >= 0 in N m", allow_zero=True)
     _positive(d.motor_slope, "drive.motor_slope", "a number >= 0 in N m s/rad", allow_zero=True)
     _finite(d.speed_ramp, "drive.speed_ramp", "an angular acceleration in rad/s^2")
+    _positive(d.input_inertia, "drive.input_inertia", "an inertia >= 0 in kg m^2", allow_zero=True)
+    _positive(d.output_inertia, "drive.output_inertia", "an inertia >= 0 in kg m^2", allow_zero=True)
+    if d.output_inertia > 0 and d.output_node is None:
+        raise ConfigError("drive.output_inertia", "a load inertia needs drive.output_node")
     _positive(sys.gravity, "gravity", "an acceleration >= 0 in m/s^2", allow_zero=True)
 
     mnames = [m.name for m in sys.meshes if m.name]

@@ -104,7 +104,7 @@ def waterfall(runup: "RunUp", ax: "Axes | None" = None, f_max: float | None = No
     """Waterfall of a run-up: DTE amplitude spectra of successive windows (colour) against the
     input speed (rpm) and frequency, with mesh orders (multiples of f_m) drawn as lines."""
     if ax is None:
-        fig, axs = new_figure(1, 1, row_height=4.0)
+        _, axs = new_figure(1, 1, row_height=4.0)
         ax = axs[0]
     wf = runup.waterfall()
     f = wf["frequency"].values
@@ -121,8 +121,8 @@ def waterfall(runup: "RunUp", ax: "Axes | None" = None, f_max: float | None = No
         inside = np.nonzero(k * fm <= f_max)[0]
         if len(inside):
             i = inside[np.argmax(rpm[inside])]
-            ax.annotate(f"{k:g} f_m", (k * fm[i], rpm[i]), color="w", fontsize=7, ha="left", va="top",
-                        xytext=(3, -3), textcoords="offset points")  # fmt: skip
+            ax.annotate(f"{k:g} f_m", (k * fm[i], rpm[i]), color="w", fontsize=7, ha="right", va="top",
+                        xytext=(-3, -3), textcoords="offset points")  # fmt: skip
     ax.set_xlim(0, f_max)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("input speed [rpm]")

@@ -53,7 +53,7 @@ class SolverOptions:
 
 #: Steps per period of the fastest mode (RK4: omega dt = 2 pi / N), with the stiffness
 #: switches located, and without.
-STEPS_PER_FASTEST_PERIOD = 6
+STEPS_PER_FASTEST_PERIOD = 4
 STEPS_PER_FASTEST_PERIOD_UNLOCATED = 24
 #: Steps per mesh period at least.
 STEPS_PER_MESH_PERIOD = 200
@@ -64,10 +64,13 @@ def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float, loc
 
     ``f_max`` (Hz) is the fastest rate of the linearised system over 2 pi: its highest natural
     frequency unless a stiff damper is faster. With the stiffness switches located (the
-    default) dt = min(1 / (6 f_max), 1 / (200 f_m)); RK4 is then well inside its stability
-    limit (omega dt = 1.05 of 2.78) and the smooth dynamics between switches are resolved. For
-    the paper preset (f_max = 29.96 kHz, f_m = 833 Hz) and 5 us samples this gives 5 us;
-    against 0.3125 us the DTE RMS moves by 0.004 % (healthy) and 0.0001 % (0.05 mm bow).
+    default) the step is chosen by the accuracy of the response, not by the fastest mode:
+    dt = min(1 / (4 f_max), 1 / (200 f_m)), at which RK4 is at 57 % of its stability limit
+    (omega_max dt = 1.57 of 2.78) and damps only the fastest, unresolved modes; the step is then
+    reduced to divide the output interval. For the paper preset (f_max = 29.96 kHz,
+    f_m = 833 Hz) this gives 5 us at the default 10 us samples and 8 us at 8 us samples; at
+    8 us the DTE RMS moves by 0.010 % (healthy) and 0.00003 % (0.05 mm bow) against a run at
+    1 us, the peak-to-peak by 0.010 % and 0.005 % (docs/validation.md).
     Without location the jumps cost RK4 its order and dt = min(1 / (24 f_max), ...) (1.25 us,
     the reference's step) is needed for the healthy case, whose switches fall on the same phase
     of the step grid every mesh period (at 2.5 us its A(f_m) moves by 0.13 %).

@@ -89,7 +89,7 @@ class SweepOptions:
         solver = self.solver
         if solver.method == "rk4" and solver.dt is not None:
             solver = replace(solver, dt=sample_dt / math.ceil(sample_dt / solver.dt * (1 - 1e-12)))
-        n_settle = int(round(settle * self.samples_per_period))
+        n_settle = round(settle * self.samples_per_period)
         return SimulationOptions(transient=n_settle * sample_dt, duration=self.record_periods * period,
                                  sample_dt=sample_dt, solver=solver)  # fmt: skip
 

@@ -23,6 +23,7 @@ the same interruption while cases run) loses only the cases in flight.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import dataclasses
 import functools
 import hashlib
@@ -36,7 +37,7 @@ import traceback
 import uuid
 from collections import deque
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -133,12 +134,23 @@ def execute(func: Callable[[Case], Any], case: Case) -> _Outcome:
     t0 = time.perf_counter()
     worker = f"{socket.gethostname()}:{os.getpid()}"
     try:
-        out = as_output(func(case))
+        with _one_blas_thread():
+            out = as_output(func(case))
         metrics = {str(k): float(v) for k, v in out.metrics.items()}
         return _Outcome(DONE, metrics, out.data, "", "", time.perf_counter() - t0, worker)
-    except Exception as exc:  # noqa: BLE001 - every error of a case is recorded, none stops the study
+    except Exception as exc:
         message = " ".join(f"{type(exc).__name__}: {exc}".split())
         return _Outcome(FAILED, {}, None, message, traceback.format_exc(), time.perf_counter() - t0, worker)
+
+
+def _one_blas_thread():
+    """While a case runs, BLAS (the eigenvalues of the default step) uses one thread: the
+    parallelism is across cases, and N workers with N BLAS threads each would fight for the cores."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a dependency; without it, no limit
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 # ---------------------------------------------------------------------- back-ends

@@ -62,7 +62,18 @@ from ..errors import ConfigError
 from ..results.metrics import METRICS
 from .cases import KEEP, SimulationCase, check_keep, check_metrics, simulate_case
 from .continuation import DIRECTIONS, SweepOptions
-from .parameters import DISTRIBUTIONS, Normal, Uniform, apply, base_config, build, linspace, product, sample_rng, si_value
+from .parameters import (
+    DISTRIBUTIONS,
+    Normal,
+    Uniform,
+    apply,
+    base_config,
+    build,
+    linspace,
+    product,
+    sample_rng,
+    si_value,
+)
 from .runner import Case, Runner
 
 if TYPE_CHECKING:  # pragma: no cover
