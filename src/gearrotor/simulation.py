@@ -93,20 +93,24 @@ class Simulation:
     def __init__(self, system: System, options: SimulationOptions | None = None):
         self.system = system.validate()
         self.options = options or SimulationOptions()
-        d = system.drive
-        t_end = self.options.transient + self.options.duration
-        if d.speed_ramp < 0 and d.input_speed + d.speed_ramp * t_end <= 0:
-            raise ConfigError(
-                "drive.speed_ramp",
-                f"the nominal input speed would reach zero at t = {-d.input_speed / d.speed_ramp:.4g} s, before the end "
-                f"of the run ({t_end:.4g} s): expected a run-down that stays above zero speed",
-            )
+        self._check_speed(0.0)
         self.assembly: Assembly = assemble(system)
         self._q0: np.ndarray | None = None
         self._frequencies: np.ndarray | None = None
         self._rate: float | None = None
 
     # ------------------------------------------------------------------ set-up
+    def _check_speed(self, t0: float) -> None:
+        """A run-down must keep the nominal speed above zero until the end of the run."""
+        d = self.system.drive
+        t_end = t0 + self.options.transient + self.options.duration
+        if d.speed_ramp < 0 and d.input_speed + d.speed_ramp * t_end <= 0:
+            raise ConfigError(
+                "drive.speed_ramp",
+                f"the nominal input speed would reach zero at t = {-d.input_speed / d.speed_ramp:.4g} s, before the end "
+                f"of the run ({t_end:.4g} s): expected a run-down that stays above zero speed",
+            )
+
     @property
     def equilibrium(self) -> np.ndarray:
         """Static equilibrium displacements (MODEL.md section 8)."""
@@ -159,6 +163,7 @@ class Simulation:
         from .solvers.rk4 import rk4_samples
 
         opt = self.options
+        self._check_speed(t0)
         asm = self.assembly
         P = asm.params()
         nd, nm, nb = asm.n_dof, asm.mesh_i.shape[0], asm.brg_i.shape[0]

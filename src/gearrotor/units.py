@@ -44,7 +44,8 @@ def registry():  # pragma: no cover - trivial
     import pint
 
     ureg = pint.UnitRegistry()
-    ureg.define("rpm = revolution / minute")
+    if "rpm" not in ureg:  # newer pint defines it already
+        ureg.define("rpm = revolution / minute")
     return ureg
 
 

@@ -153,7 +153,9 @@ def test_pinned_pinned_frequencies_against_euler_bernoulli(di):
     area, inertia = section(d, di)
     r = fe.beam_modes(fe.assemble_shaft(gr.Shaft.uniform("s", 9, L, d, di, STEEL), fe.EULER_BERNOULLI), PINNED_PINNED)
     f = r.lateral_frequencies
-    exact = np.array([(n * math.pi / L) ** 2 * math.sqrt(E * inertia / (RHO * area)) / (2 * math.pi) for n in (1, 2, 3)])
+    exact = np.array(
+        [(n * math.pi / L) ** 2 * math.sqrt(E * inertia / (RHO * area)) / (2 * math.pi) for n in (1, 2, 3)]
+    )
     np.testing.assert_allclose(f[0:6:2], exact, rtol=5e-3)
     np.testing.assert_allclose(f[1:6:2], exact, rtol=5e-3)
     # 8 cubic elements: the error grows with the mode and is far inside 0.5 % (0.00 / 0.02 / 0.14 %)
@@ -173,12 +175,15 @@ def test_free_free_frequencies_against_euler_bernoulli():
     np.testing.assert_allclose(f[1:6:2], exact, rtol=5e-3)
 
 
-def test_point_mass_on_a_massless_pinned_shaft():
+def test_point_mass_on_a_light_pinned_shaft():
+    """48 E I / L^3 at mid-span, with Rayleigh's 17/35 of the shaft mass (exact to O((m_s/m)^2))."""
     L, d, m = 0.3, 0.02, 2.0
-    light = gr.Material(E, G_MOD, 1e-6)
+    light = gr.Material(E, G_MOD, RHO * 1e-3)
     shaft = fe.add_disk(fe.assemble_shaft(gr.Shaft.uniform("s", 5, L, d, material=light), fe.EULER_BERNOULLI), 2, m)
     f = fe.beam_modes(shaft, PINNED_PINNED).lateral_frequencies[0]
-    assert f == pytest.approx(math.sqrt(48 * E * section(d)[1] / (m * L**3)) / (2 * math.pi), rel=1e-6)
+    m_shaft = light.density * section(d)[0] * L
+    assert f == pytest.approx(math.sqrt(48 * E * section(d)[1] / ((m + 17 / 35 * m_shaft) * L**3)) / (2 * math.pi),
+                              rel=1e-7)  # fmt: skip
 
 
 def test_stiff_bearings_act_as_pins():
@@ -187,10 +192,14 @@ def test_stiff_bearings_act_as_pins():
     pinned = fe.beam_modes(m, PINNED_PINNED).lateral_frequencies[:6]
     on_bearings = fe.add_bearing(fe.add_bearing(m, 0, 1e13, 1e13), -1, 1e13, 1e13)
     np.testing.assert_allclose(fe.beam_modes(on_bearings).lateral_frequencies[:6], pinned, rtol=1e-4)
-    # anisotropic bearings split the pairs
-    soft = fe.add_bearing(fe.add_bearing(m, 0, 1e6, 4e6), -1, 1e6, 4e6)
-    f = fe.beam_modes(soft).lateral_frequencies
-    assert f[1] / f[0] == pytest.approx(2.0, rel=0.05)
+    # soft anisotropic bearings: the rigid shaft bounces at sqrt(2k/m) and rocks at
+    # sqrt(2k (L/2)^2 / J_d), J_d = m L^2 / 12 + m d^2 / 16 (rotary inertia), in x and in y
+    kx, ky = 10.0, 40.0
+    soft = fe.add_bearing(fe.add_bearing(m, 0, kx, ky), -1, kx, ky)
+    mass = RHO * section(d)[0] * L
+    j_d = mass * L**2 / 12 + mass * d**2 / 16
+    expected = np.sort([math.sqrt(2 * k * c) / (2 * math.pi) for k in (kx, ky) for c in (1 / mass, L**2 / 4 / j_d)])
+    np.testing.assert_allclose(fe.beam_modes(soft).lateral_frequencies[:4], expected, rtol=1e-4)
 
 
 # ---------------------------------------------------------------------- Timoshenko
@@ -213,16 +222,32 @@ def timoshenko_pinned(n, L, d, shear=True, rotary=True):
 
 @pytest.mark.parametrize(
     "model, shear, rotary",
-    [(fe.TIMOSHENKO, True, True), (fe.RAYLEIGH, False, True), (fe.BeamModel(rotary_inertia=False), True, False),
-     (fe.EULER_BERNOULLI, False, False)],  # fmt: skip
+    [
+        (fe.TIMOSHENKO, True, True),
+        (fe.RAYLEIGH, False, True),
+        (fe.BeamModel(rotary_inertia=False), True, False),
+        (fe.EULER_BERNOULLI, False, False),
+    ],
     ids=["timoshenko", "rayleigh", "shear-only", "euler-bernoulli"],
 )
 def test_short_thick_shaft_against_timoshenko_frequency_equation(model, shear, rotary):
-    L, d = 0.2, 0.05  # L/d = 4
-    r = fe.beam_modes(fe.assemble_shaft(gr.Shaft.uniform("s", 21, L, d, material=STEEL), model), PINNED_PINNED)
-    f = r.lateral_frequencies[0:8:2]
+    """Modes 1-4 of a pinned shaft with L/d = 4, and the order of convergence in the element size.
+
+    With shear the consistent mass of the interdependent element converges at second order
+    (its shape functions tend to linear ones as Phi ~ 1/l^2 grows), without shear at fourth.
+    """
+    L, d = 0.2, 0.05
     exact = np.array([timoshenko_pinned(n, L, d, shear, rotary) for n in (1, 2, 3, 4)])
-    np.testing.assert_allclose(f, exact, rtol=2e-3)
+    errors = []
+    for n_el in (20, 40):
+        shaft = gr.Shaft.uniform("s", n_el + 1, L, d, material=STEEL)
+        errors.append(
+            fe.beam_modes(fe.assemble_shaft(shaft, model), PINNED_PINNED).lateral_frequencies[0:8:2] / exact - 1
+        )
+    np.testing.assert_allclose(errors[1], 0, atol=3e-3)
+    assert np.all(errors[1] > 0)  # from above
+    order = np.log2(errors[0] / errors[1])
+    np.testing.assert_allclose(order, 2 if shear else 4, atol=0.1)
 
 
 def test_shear_correction_grows_with_the_mode():
@@ -232,7 +257,8 @@ def test_shear_correction_grows_with_the_mode():
     f_eb = fe.beam_modes(fe.assemble_shaft(shaft, fe.EULER_BERNOULLI), PINNED_PINNED).lateral_frequencies[0:8:2]
     ratio = f_t / f_eb
     assert np.all(ratio < 1) and np.all(np.diff(ratio) < 0)
-    assert ratio[0] == pytest.approx(0.960, abs=0.005) and ratio[3] < 0.65  # about 4 % and 40 % low
+    exact = [timoshenko_pinned(n, L, d) / timoshenko_pinned(n, L, d, False, False) for n in (1, 2, 3, 4)]
+    np.testing.assert_allclose(ratio, exact, rtol=1e-2)  # 0.935, 0.80, 0.66, 0.55
     # Cowper's kappa is smaller than Hutchinson's: more shear flexibility, lower frequencies
     cowper = fe.BeamModel(shear_coefficient=fe.cowper)
     f_c = fe.beam_modes(fe.assemble_shaft(shaft, cowper), PINNED_PINNED).lateral_frequencies[0:8:2]
@@ -252,7 +278,9 @@ def test_simply_supported_midspan_load(model, di):
         expected += P * L / (4 * kappa_hutchinson(NU, d, di) * G_MOD * area)
     assert -q[m.index(4, fe.UY)] == pytest.approx(expected, rel=1e-10)
     assert q[m.index(0, fe.PSIY)] == pytest.approx(-P * L**2 / (16 * E * inertia), rel=1e-10)  # slope at the support
-    assert np.all(q[m.dof[:, [fe.UX, fe.PSIX, fe.THETA]]] == 0)
+    # the x plane and the torsion (free on pins, but unloaded) do not move
+    assert np.abs(q[m.dof[:, [fe.UX, fe.PSIX]]]).max() < 1e-12 * np.abs(q).max()
+    assert np.abs(q[m.dof[:, fe.THETA]]).max() < 1e-12  # rad: round-off
 
 
 def test_stepped_hollow_cantilever_tip_load():
@@ -273,7 +301,7 @@ def test_stepped_hollow_cantilever_tip_load():
 
 def test_static_deflection_refuses_a_free_shaft():
     m = fe.assemble_shaft(gr.Shaft.uniform("s", 5, 0.2, 0.02, material=STEEL))
-    with pytest.raises(ValueError, match="rigid body"):
+    with pytest.raises(ValueError, match="rigid-body"):
         fe.static_deflection(m, fe.point_load(m, 2, fx=1.0), {0: "pinned"})
 
 
@@ -324,7 +352,7 @@ def test_overhung_disc_forward_and_backward_whirl():
     flex = np.array([[L**3 / (3 * E * inertia) + L / (kappa_hutchinson(NU, d) * G_MOD * area), L**2 / (2 * E * inertia)],
                      [L**2 / (2 * E * inertia), L / (E * inertia)]])  # fmt: skip
     k_tip = np.linalg.inv(flex)
-    light = gr.Material(E, G_MOD, RHO * 1e-9)
+    light = gr.Material(E, G_MOD, RHO * 1e-6)  # shaft 1.4e-8 of the disc's mass
     base = fe.assemble_shaft(gr.Shaft.uniform("s", 4, L, d, material=light), fe.TIMOSHENKO)
     rotor = fe.add_disk(base, -1, mass, i_p, i_d)
     fixed = {0: fe.Support.FIXED}
@@ -332,8 +360,8 @@ def test_overhung_disc_forward_and_backward_whirl():
     for omega in (0.0, 100.0, 300.0, 1000.0, 3000.0):
         r = fe.beam_modes(rotor, fixed, speed=omega)
         fwd, bwd = overhung_disc_whirl(k_tip, mass, i_d, i_p, omega)
-        np.testing.assert_allclose(r.forward[:2], fwd, rtol=1e-7)
-        np.testing.assert_allclose(r.backward[:2], bwd, rtol=1e-7)
+        np.testing.assert_allclose(r.forward[:2], fwd, rtol=1e-6)
+        np.testing.assert_allclose(r.backward[:2], bwd, rtol=1e-6)
         assert np.all(np.abs(np.abs(r.whirl[r.lateral][:4]) - 1) < 1e-6)  # circular orbits (round shaft)
         if omega == 0.0:
             np.testing.assert_allclose(r.forward[:2], r.backward[:2], rtol=1e-9)  # no split at rest
@@ -379,13 +407,22 @@ def test_spinning_rayleigh_shaft_against_closed_form():
 
 # ---------------------------------------------------------------------- torsion
 def test_torsional_frequencies():
-    L, d = 0.5, 0.02
-    c = math.sqrt(G_MOD / RHO)
-    shaft = fe.assemble_shaft(gr.Shaft.uniform("s", 31, L, d, 0.01, STEEL))
+    """Continuous: c k, k = (2n - 1) pi / (2L) fixed-free, n pi / L free-free, c = sqrt(G / rho).
+
+    Linear elements with consistent mass reproduce the sampled modes exactly, at the discrete
+    frequency w^2 = 6 c^2 / l^2 (1 - cos kl) / (2 + cos kl), about (kl)^2 / 24 above c k.
+    """
+    L, d, n_el = 0.5, 0.02, 30
+    c, l = math.sqrt(G_MOD / RHO), L / n_el
+    shaft = fe.assemble_shaft(gr.Shaft.uniform("s", n_el + 1, L, d, 0.01, STEEL))
     fixed_free = fe.beam_modes(shaft, {0: "fixed"}).torsional_frequencies[:3]
     free_free = fe.beam_modes(shaft).torsional_frequencies[:3]
-    np.testing.assert_allclose(fixed_free, [(2 * n - 1) * c / (4 * L) for n in (1, 2, 3)], rtol=2e-3)
-    np.testing.assert_allclose(free_free, [n * c / (2 * L) for n in (1, 2, 3)], rtol=2e-3)
+    for f, k in ((fixed_free, [(2 * n - 1) * math.pi / (2 * L) for n in (1, 2, 3)]),
+                 (free_free, [n * math.pi / L for n in (1, 2, 3)])):  # fmt: skip
+        k = np.array(k)
+        np.testing.assert_allclose(f, c * k / (2 * math.pi), rtol=5e-3)
+        discrete = np.sqrt(6 * c * c / l**2 * (1 - np.cos(k * l)) / (2 + np.cos(k * l))) / (2 * math.pi)
+        np.testing.assert_allclose(f, discrete, rtol=1e-10)
 
 
 # ---------------------------------------------------------------------- bow
@@ -402,8 +439,8 @@ def test_bow_nodal_values_match_the_chain(shape):
     system = system.with_bows(bow)
     rho, psi = bow_shape(system, bow)
     q = fe.bow_dofs(system, bow).reshape(-1, 5)
-    np.testing.assert_allclose(q[:, fe.UX], rho * np.cos(psi), atol=1e-18)
-    np.testing.assert_allclose(q[:, fe.UY], rho * np.sin(psi), atol=1e-18)
+    np.testing.assert_allclose(q[:, fe.UX], rho * np.cos(psi), rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(q[:, fe.UY], rho * np.sin(psi), rtol=1e-12, atol=1e-16)
     assert np.all(q[:, fe.THETA] == 0)
     # the paper shaft: bearings at its 2nd and 10th node, overhang before them straight at zero
     assert q[0, fe.UX] == 0 and q[0, fe.PSIX] == 0
@@ -414,7 +451,7 @@ def test_bow_nodal_values_match_the_chain(shape):
     # a finer FE mesh takes the same values at the shaft's nodes
     finer = fe.assemble_shaft(system.shafts[0], elements_per_segment=3)
     q3 = fe.bow_dofs(system, bow, finer).reshape(-1, 5)
-    np.testing.assert_allclose(q3[finer.shaft_nodes], q, atol=1e-18)
+    np.testing.assert_allclose(q3[finer.shaft_nodes], q, rtol=1e-12, atol=1e-16)
     # turning with the shaft
     turned = fe.rotate_lateral(q.reshape(-1), math.pi / 2).reshape(-1, 5)
     np.testing.assert_allclose(turned[:, fe.UX], -q[:, fe.UY], atol=1e-18)
@@ -448,6 +485,6 @@ def test_kink_bow_needs_the_shaft_nodes():
     bow = gr.Bow("s", 1e-5, shape="kink", node=3)
     system = single_shaft_system(shaft, (1, 5), bow)
     q = fe.bow_dofs(system, bow).reshape(-1, 5)
-    assert q[2, fe.UX] == 1e-5 and q[2, fe.PSIX] == 0 and q[1, fe.PSIX] > 0 > q[3, fe.PSIX]
+    assert q[2, fe.UX] == 1e-5 and q[2, fe.PSIX] == pytest.approx(0, abs=1e-15) and q[1, fe.PSIX] > 0 > q[3, fe.PSIX]
     with pytest.raises(ValueError, match="elements_per_segment"):
         fe.bow_dofs(system, bow, fe.assemble_shaft(shaft, elements_per_segment=2))

@@ -315,7 +315,9 @@ def test_paper_preset_is_unchanged(case, kinematics):
     """The default rectangular model is untouched: the same numbers to round-off (1e-12; the
     last bits may differ with another libm or a reordered kernel)."""
     system = gr.presets.paper(kinematics=kinematics, bow=PAPER_CASES[case])
-    result = gr.simulate(system, gr.SimulationOptions(transient=0.002, duration=0.003, sample_dt=1e-4))
+    # the step of the run that made the numbers (1e-4 / 18 s), fixed: the default-step rule may change
+    opts = gr.SimulationOptions(transient=0.002, duration=0.003, sample_dt=1e-4, solver=gr.SolverOptions(dt=1e-4 / 18))
+    result = gr.simulate(system, opts)
     d = result.ds["dte"].isel(mesh=0).values
     got = tuple(float(x) for x in d[[0, 7, 15, 29]]) + (float(d.mean()),)
     np.testing.assert_allclose(got, PAPER_DTE_BEFORE[case, kinematics], rtol=1e-12, atol=0)

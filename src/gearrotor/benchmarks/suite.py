@@ -125,8 +125,11 @@ def baseline(quick: bool = False) -> dict:
 
 
 def _sweep_case(args: tuple) -> float:
+    from threadpoolctl import threadpool_limits
+
     bow, phase, rpm, duration, transient = args
-    res = simulate(_system(bow, phase, rpm), SimulationOptions(transient=transient, duration=duration))
+    with threadpool_limits(1):  # one BLAS thread per case: the workers already use every core
+        res = simulate(_system(bow, phase, rpm), SimulationOptions(transient=transient, duration=duration))
     return res.summary()["dte_rms"]
 
 

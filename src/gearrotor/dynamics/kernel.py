@@ -19,7 +19,7 @@ _WX, _WY, _WDX, _WDY, _FLX, _FLY, _CB, _SB, _CE, _SE = range(10)
 N_WORK = 10
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def forces(t, q, qd, P, W, f, mo):
     """Generalized forces on every DOF (N, N m), without the inertial (centrifugal) terms.
 
@@ -140,7 +140,7 @@ def forces(t, q, qd, P, W, f, mo):
             f[dof[nb, 2]] -= sf * mesh_f[k, MF_RBB]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def accelerations(t, qd, f, P, W, acc):
     """Solve the per-node 3x3 mass matrices in closed form (MODEL.md section 7).
 
@@ -178,7 +178,7 @@ def accelerations(t, qd, f, P, W, acc):
             acc[it] = 0.0 if i == held else f[it] / J - alpha
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def rhs(t, y, dy, P, W, f, mo):
     """dy/dt of the first-order state y = [q, qd]."""
     nd = y.shape[0] // 2
@@ -190,7 +190,7 @@ def rhs(t, y, dy, P, W, f, mo):
     accelerations(t, qd, f, P, W, dy[nd:])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
     """Write sample ``k`` from the state and the mesh outputs ``mo`` of an evaluation at that state."""
     nd = y.shape[0] // 2
@@ -210,7 +210,7 @@ def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
         out_brg[k, b, 1] = brg_f[b, 1] * y[iy] + brg_f[b, 3] * y[nd + iy]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def record(t, y, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
     """Evaluate the state at (t, y) and write the outputs of sample ``k``."""
     nd = y.shape[0] // 2

@@ -4,7 +4,7 @@ Boundary conditions are given per node as a :class:`Support`: ``PINNED`` holds u
 ``FIXED`` (clamped) holds all five DOF of the node, ``FREE`` none. Held DOF are removed from
 the problem; every result is returned on the full DOF vector (held DOF zero).
 
-At zero speed the undamped problem K phi = omega^2 M phi is solved as a symmetric one. At a
+At zero speed the undamped problem K phi = omega^2 M phi is solved by the QZ algorithm. At a
 spin speed Omega the quadratic problem (-omega^2 M + i omega Omega G + K) phi = 0 is solved in
 its first-order form
 
@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .beam import PSIX, PSIY, THETA, UX, UY, ShaftMatrices
+from .beam import PSIX, PSIY, THETA, UX, UY
+from .shaft import ShaftMatrices
 
 
 class Support(enum.Enum):
@@ -80,7 +81,8 @@ class BeamModes:
         e.g. the x and y modes of a round shaft at Omega = 0) are recombined into the
         forward and backward pair.
     torsional : (n,) ndarray
-        Share of each mode's kinetic energy in the torsion DOF (-).
+        Share of each mode's kinetic energy in the torsion DOF, weighted by the diagonal of M
+        (-); > 0.5 counts as a torsional mode.
     rigid : (n,) bool ndarray
         Zero-frequency (rigid-body) modes: |K v| <= 1e-10 |K| |v| (infinity norms).
     shapes : (n_dof, n) complex ndarray
@@ -170,9 +172,10 @@ def beam_modes(
     K = fe.K[np.ix_(free, free)]
     nf = free.shape[0]
     if speed == 0.0:
-        lam, vec = scipy.linalg.eigh(K, M)
-        freq = np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi)
-        vec = vec.astype(complex)
+        # QZ on the pencil (K, M), not eigh: the Cholesky reduction of eigh loses the low modes
+        # when M spans many decades (a light shaft carrying a heavy disk)
+        lam, vec = scipy.linalg.eig(K, M)
+        freq = np.sqrt(np.clip(lam.real, 0.0, None)) / (2 * np.pi)
     else:
         G = speed * fe.G[np.ix_(free, free)]
         eye, zero = np.eye(nf), np.zeros((nf, nf))
@@ -238,7 +241,7 @@ def static_deflection(
     fe : ShaftMatrices
         The shaft (with its bearings).
     load : (n_dof,) ndarray
-        Generalised forces (N, N m), e.g. from :func:`gearrotor.fe.beam.point_load`.
+        Generalised forces (N, N m), e.g. from :func:`gearrotor.fe.shaft.point_load`.
     supports : mapping of int to Support, or None
         Boundary conditions by FE node.
 
@@ -250,20 +253,28 @@ def static_deflection(
     Raises
     ------
     ValueError
-        If the supports and bearings leave a rigid-body motion (K singular on the free DOF).
+        If the load drives a rigid-body motion that the supports and bearings leave free. An
+        unloaded free motion (the torsion of a shaft on pins under a lateral load) stays at zero.
     """
     load = np.asarray(load, dtype=float)
     if load.shape != (fe.n_dof,):
         raise ValueError(f"expected a load vector of {fe.n_dof} entries, got shape {load.shape}")
     free = _free(fe, supports)
-    K = fe.K[np.ix_(free, free)]
-    rcond = 1.0 / np.linalg.cond(K) if K.size else 1.0
-    if not rcond > 1e3 * np.finfo(float).eps:
-        raise ValueError("the supports leave the shaft free to move as a rigid body (K is singular): add supports "
-                         "or bearings")  # fmt: skip
+    # Jacobi scaling (the DOF mix m and rad), then the rigid-body motions left by the supports
+    # (e.g. the torsion of a pinned shaft): a load on one of them has no static answer; one
+    # that leaves them unloaded has, with no motion along them.
+    k = fe.K[np.ix_(free, free)]
+    scale = 1.0 / np.sqrt(np.maximum(np.diag(k), np.finfo(float).tiny))
+    ks = scale[:, None] * k * scale[None, :]
+    fs = scale * load[free]
+    w, v = scipy.linalg.eigh(ks)
+    null = v[:, w <= 1e-12 * max(float(w.max(initial=0.0)), np.finfo(float).tiny)]
+    if null.shape[1] and np.abs(null.T @ fs).max() > 1e-9 * max(float(np.abs(fs).max()), np.finfo(float).tiny):
+        raise ValueError("the load drives a rigid-body motion the supports leave free (K is singular along it): "
+                         "add supports or bearings")  # fmt: skip
     q = np.zeros(fe.n_dof)
-    q[free] = scipy.linalg.solve(K, load[free], assume_a="sym")
+    q[free] = scale * scipy.linalg.solve(ks + null @ null.T, fs, assume_a="sym")
     return q
 
 
-__all__ = ["Support", "held_dofs", "BeamModes", "beam_modes", "static_deflection"]
+__all__ = ["BeamModes", "Support", "beam_modes", "held_dofs", "static_deflection"]

@@ -44,12 +44,12 @@ MO_DTE, MO_TE, MO_B, MO_F, MO_K, MO_CONTACT, MO_L, MO_ALPHA, MO_S, MO_NX, MO_NY,
 N_MO = 12
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def _inv(x):
     return math.tan(x) - x
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def nominal_angle(node_f, i, t):
     """Nominal angle (rad) and speed (rad/s) of node ``i`` at ``t``: omega t + alpha t^2 / 2."""
     w = node_f[i, _NF_OMEGA]
@@ -57,7 +57,7 @@ def nominal_angle(node_f, i, t):
     return w * t + 0.5 * a * t * t, w + a * t
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out):
     """Evaluate one mesh; write the quantities ``MO_*`` into ``out``.
 
@@ -225,7 +225,7 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out):
     out[MO_DTED] = deltad
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def next_switch(mf, mi, t, q, qd, node_f, dof):
     """Predicted time (s) of the next change of the rectangular stiffness of a mesh after ``t``.
 
@@ -255,7 +255,7 @@ def new_output_row() -> np.ndarray:
     return np.zeros(N_MO)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def mode_ahead(mf, mi, t, q, qd, node_f, dof, ahead):
     """Stiffness mode (``MODE_SINGLE`` or ``MODE_DOUBLE``) predicted ``ahead`` seconds after ``t``
     (``MODE_AUTO`` for a tabulated stiffness)."""

@@ -21,7 +21,7 @@ E1, E3, E4, E5, E6, E7 = 71 / 57600, -71 / 16695, 71 / 1920, -17253 / 339200, 22
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def dopri5_samples(
     t0, y, h, rtol, atol, sample_dt, n_samples, P, W, f, mo, out_q, out_qd, out_mesh, out_brg,
     record_on, with_velocity, limit, hmax, stats, locate,

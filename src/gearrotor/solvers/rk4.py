@@ -18,7 +18,7 @@ from ..dynamics.kernel import record_from, rhs
 from ..mesh.kinematics import MODE_AUTO, mode_ahead, next_switch
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def state_ok(y, dof, limit):
     """False if any DOF is not finite or a translation exceeds ``limit`` (m)."""
     for i in range(y.shape[0]):
@@ -30,7 +30,7 @@ def state_ok(y, dof, limit):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def earliest_switch(t, y, P):
     """Earliest predicted stiffness switch of any mesh after ``t`` (s); +inf if none."""
     nd = y.shape[0] // 2
@@ -42,7 +42,7 @@ def earliest_switch(t, y, P):
     return ts
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def freeze_modes(t, y, P, h):
     """Hold each mesh's stiffness at its predicted value over [t, t + h]."""
     nd = y.shape[0] // 2
@@ -50,14 +50,14 @@ def freeze_modes(t, y, P, h):
         P[12][m] = mode_ahead(P[6][m], P[7][m], t, y[:nd], y[nd:], P[0], P[1], 0.5 * h)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def release_modes(P):
     """Let the mesh position decide the stiffness again."""
     for m in range(P[7].shape[0]):
         P[12][m] = MODE_AUTO
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def _rk4(t, y, h, P, W, f, mo, k1, k2, k3, k4, yt):
     """One RK4 step of length h from (t, y), k1 = f(t, y) already evaluated; y updated in place."""
     n = y.shape[0]
@@ -76,7 +76,7 @@ def _rk4(t, y, h, P, W, f, mo, k1, k2, k3, k4, yt):
         y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, record_on,
                 with_velocity, limit, locate, stats):  # fmt: skip
     """Advance ``y`` in place by ``n_samples * nsub`` steps of ``dt``.
