@@ -13,7 +13,7 @@ from gearrotor.solvers.convergence import convergence_check
 def test_default_step_is_converged(bow):
     opts = gr.SimulationOptions(transient=0.1, duration=0.12)
     rep = convergence_check(gr.presets.paper(bow=bow), opts)
-    assert rep.dt == pytest.approx(5e-6)
+    assert rep.dt == pytest.approx(10e-6)
     assert rep.converged(2e-3)
     assert rep.relative_change["dte_p2p"] < 1e-2
     assert rep.relative_change["dte_amp_fm"] < 1e-3

@@ -53,10 +53,10 @@ class SolverOptions:
 
 #: Steps per period of the fastest mode (RK4: omega dt = 2 pi / N), with the stiffness
 #: switches located, and without.
-STEPS_PER_FASTEST_PERIOD = 4
+STEPS_PER_FASTEST_PERIOD = 3
 STEPS_PER_FASTEST_PERIOD_UNLOCATED = 24
 #: Steps per mesh period at least.
-STEPS_PER_MESH_PERIOD = 200
+STEPS_PER_MESH_PERIOD = 100
 
 
 def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float, located: bool = True) -> float:
@@ -64,13 +64,15 @@ def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float, loc
 
     ``f_max`` (Hz) is the fastest rate of the linearised system over 2 pi: its highest natural
     frequency unless a stiff damper is faster. With the stiffness switches located (the
-    default) the step is chosen by the accuracy of the response, not by the fastest mode:
-    dt = min(1 / (4 f_max), 1 / (200 f_m)), at which RK4 is at 57 % of its stability limit
-    (omega_max dt = 1.57 of 2.78) and damps only the fastest, unresolved modes; the step is then
-    reduced to divide the output interval. For the paper preset (f_max = 29.96 kHz,
-    f_m = 833 Hz) this gives 5 us at the default 10 us samples and 8 us at 8 us samples; at
-    8 us the DTE RMS moves by 0.010 % (healthy) and 0.00003 % (0.05 mm bow) against a run at
-    1 us, the peak-to-peak by 0.010 % and 0.005 % (docs/validation.md).
+    default) the step is chosen by the accuracy of the response, not by the stability of the
+    stiffest shaft mode: dt = min(1 / (3 f_max), 1 / (100 f_m)), reduced to divide the output
+    interval. RK4 is then at most at 75 % of its stability limit (omega_max dt <= 2.09 of 2.78)
+    and damps only the fastest, unresolved modes (for the paper preset the 30 kHz lateral mode
+    of the 12EI/l^3 chain, which MODEL.md B6 shows to be an artefact of the chain anyway). For
+    the paper preset (f_max = 29.96 kHz, f_m = 833 Hz) this gives 10 us at the default 10 us
+    samples; against a run at 0.3125 us the DTE RMS moves by 0.003 % (healthy) and 0.0008 %
+    (0.05 mm bow), the peak-to-peak by 0.13 % and 0.04 %, A(f_m) by 0.002 % and 0.004 %
+    (docs/validation.md, "Time step").
     Without location the jumps cost RK4 its order and dt = min(1 / (24 f_max), ...) (1.25 us,
     the reference's step) is needed for the healthy case, whose switches fall on the same phase
     of the step grid every mesh period (at 2.5 us its A(f_m) moves by 0.13 %).
