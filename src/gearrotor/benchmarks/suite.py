@@ -181,7 +181,14 @@ if {stream}:
 else:
     r = gr.simulate(system, opts)
     r.summary()
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)
+# peak resident memory of this process image: VmHWM (reset by exec), not ru_maxrss, which a
+# process started from a large parent inherits from the moment before the exec
+try:
+    with open("/proc/self/status") as f:
+        peak = next(float(line.split()[1]) for line in f if line.startswith("VmHWM:")) / 1024.0
+except (OSError, StopIteration):
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+print(peak)
 """
 
 
