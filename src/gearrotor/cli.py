@@ -134,15 +134,20 @@ def _ready_out(out: Path) -> Path:
     return out
 
 
-def _load_config(path: Path):
-    from .config import load
-
+def _read(loader, path: Path):
+    """``loader(path)``, with the file's name in front of any field it names."""
     try:
-        return load(path)
+        return loader(path)
     except ConfigError as exc:
         if exc.field == str(path):
             raise
         raise ConfigError(f"{path}: {exc.field}", exc.message) from None
+
+
+def _load_config(path: Path):
+    from .config import load
+
+    return _read(load, path)
 
 
 def _load_result(path: Path):
@@ -470,12 +475,7 @@ def campbell(source, out, kinematics, speeds, harmonics, f_max):
 def _load_study(path: Path):
     from .studies.spec import load_study
 
-    try:
-        return load_study(path)
-    except ConfigError as exc:
-        if exc.field == str(path):
-            raise
-        raise ConfigError(f"{path}: {exc.field}", exc.message) from None
+    return _read(load_study, path)
 
 
 def _study_table(df, max_rows: int = 40) -> str:

@@ -7,26 +7,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from click.testing import CliRunner
 
 import gearrotor as gr
 from gearrotor.cli import main
+from tests.cli.helpers import assert_one_line_error, run
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
-def run(*args: str):
-    """Invoke the CLI in-process; stdout and stderr separate."""
-    return CliRunner().invoke(main, list(args), catch_exceptions=False)
 
 
-def assert_one_line_error(res, code: int | None = None):
-    assert res.exit_code != 0
-    if code is not None:
-        assert res.exit_code == code, res.stderr
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
-    assert "Traceback" not in res.stderr + res.stdout
 
 
 @pytest.fixture

@@ -7,17 +7,14 @@ import dataclasses
 import numpy as np
 import pandas as pd
 import pytest
-from click.testing import CliRunner
 
 import gearrotor as gr
 from gearrotor.cli import main
+from tests.cli.helpers import run
 from gearrotor.config import dumps
 from gearrotor.mesh.stiffness import Fourier, PotentialEnergy
 
 
-def run(*args: str):
-    """Invoke the CLI in-process; stdout and stderr separate."""
-    return CliRunner().invoke(main, list(args), catch_exceptions=False)
 
 
 def test_paper_preset_rectangular(tmp_path):

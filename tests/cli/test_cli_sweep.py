@@ -7,24 +7,17 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
-from click.testing import CliRunner
 
 import gearrotor as gr
-from gearrotor.cli import main
+from tests.cli.helpers import assert_one_line_error as _one_line_error
+from tests.cli.helpers import run
 from gearrotor.config import dumps
 
 from ..unit.study_systems import ks_speed, ks_system, small_pair
 
 
-def run(*args: str):
-    return CliRunner().invoke(main, list(args), catch_exceptions=False)
-
-
 def assert_one_line_error(res, code: int = 2):
-    assert res.exit_code == code, res.stderr
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
-    return lines[0]
+    return _one_line_error(res, code)
 
 
 @pytest.fixture

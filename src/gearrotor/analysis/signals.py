@@ -48,40 +48,40 @@ def _markers(names: Sequence[str], values: Sequence[float]) -> dict:
 
 
 # ---------------------------------------------------------------------- spectra
-class SpectrumResult(AnalysisResult):
+class _LineSpectrum(AnalysisResult):
+    """A spectrum along one axis (``axis``: the coordinate name, ``column``: its table name)."""
+
+    plotter = "line_spectrum"
+    axis = ""
+    column = ""
+
+    def to_dataframe(self) -> "pd.DataFrame":
+        """Columns: the axis (``frequency_hz`` or ``order``) and ``amplitude``."""
+        import pandas as pd
+
+        return pd.DataFrame({self.column: self.ds[self.axis].values, "amplitude": self.ds["amplitude"].values})
+
+    def amplitude_at(self, value: float) -> float:
+        """Amplitude of the bin nearest to ``value`` (Hz, or order)."""
+        return float(self.ds["amplitude"].sel({self.axis: value}, method="nearest"))
+
+
+class SpectrumResult(_LineSpectrum):
     """Amplitude spectrum: ``amplitude`` (frequency) in the signal's unit; markers at f_m, its
     harmonics and the shaft frequencies (``marker_value`` (Hz), ``marker_label``)."""
 
     kind = "spectrum"
-    plotter = "line_spectrum"
-
-    def to_dataframe(self) -> "pd.DataFrame":
-        """Columns ``frequency_hz``, ``amplitude``."""
-        import pandas as pd
-
-        return pd.DataFrame({"frequency_hz": self.ds["frequency"].values, "amplitude": self.ds["amplitude"].values})
-
-    def amplitude_at(self, frequency: float) -> float:
-        """Amplitude of the bin nearest to ``frequency`` (Hz)."""
-        return float(self.ds["amplitude"].sel(frequency=frequency, method="nearest"))
+    axis = "frequency"
+    column = "frequency_hz"
 
 
-class OrderSpectrumResult(AnalysisResult):
+class OrderSpectrumResult(_LineSpectrum):
     """Order spectrum: ``amplitude`` (order), orders in cycles per revolution of the reference
     node; markers at the mesh order, its harmonics and the shaft orders."""
 
     kind = "order_spectrum"
-    plotter = "line_spectrum"
-
-    def to_dataframe(self) -> "pd.DataFrame":
-        """Columns ``order``, ``amplitude``."""
-        import pandas as pd
-
-        return pd.DataFrame({"order": self.ds["order"].values, "amplitude": self.ds["amplitude"].values})
-
-    def amplitude_at(self, order: float) -> float:
-        """Amplitude of the bin nearest to ``order``."""
-        return float(self.ds["amplitude"].sel(order=order, method="nearest"))
+    axis = "order"
+    column = "order"
 
 
 def _mesh_markers(result: "Result", mesh: int, scale: float, n_harmonics: int = 3) -> dict:
