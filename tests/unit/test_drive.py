@@ -121,3 +121,29 @@ def test_motor_and_load_inertias_set_the_torsional_boundary_conditions():
     # torque law with a 1000 kg m^2 motor: rigid mode near 0, the rest as with the input held
     np.testing.assert_allclose(f_rig[1:8], f_held[:7], rtol=1e-4)
     assert loads(dumps(rig))[0] == rig
+
+
+def test_tabulated_static_te_matches_the_same_harmonics():
+    """A static TE given as a table of one harmonic gives the TE of the harmonic form (to the
+    table's interpolation error), and both round-trip through the config."""
+    from gearrotor.config import dumps, loads
+
+    s = gr.presets.paper()
+    base = replace(s, drive=replace(s.drive, law="speed", input_speed=gr.rpm(30)), gravity=0.0)
+    m0 = replace(s.meshes[0], k_single=3.6e8, k_double=3.6e8)
+    harm = replace(base, meshes=(replace(m0, static_te=((3e-6, 0.4),)),))
+    opts = gr.SimulationOptions(transient=0.005, duration=0.03, sample_dt=5e-5)
+    te_h = gr.simulate(harm, opts).ds["te"].values
+
+    def tabulated(n):
+        q = np.linspace(0.0, 1.0, n, endpoint=False)
+        return replace(base, meshes=(replace(m0, static_te_table=tuple(zip(q, 3e-6 * np.cos(2 * np.pi * q + 0.4)))),))
+
+    err = {n: np.max(np.abs(gr.simulate(tabulated(n), opts).ds["te"].values - te_h)) for n in (64, 256)}
+    # linear interpolation error of a cosine falls as 1/n^2 (table resampled on 256 points)
+    assert err[256] < 1e-3 * 3e-6
+    assert err[64] / err[256] > 8
+    tab = tabulated(64)
+    assert loads(dumps(tab))[0] == tab
+    with pytest.raises(gr.ConfigError, match="static_te_table_s"):
+        replace(base, meshes=(replace(m0, static_te_table=((0.5, 1e-6), (0.2, 0.0))),)).validate()

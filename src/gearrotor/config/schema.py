@@ -275,11 +275,23 @@ def _mesh(t: _Table, k: int) -> Mesh:
         gamma0=t.quantity("gamma0", "angle", 0.0),
         mesh_phase=t.quantity("mesh_phase", "dimensionless", 0.0),
         static_te=_static_te(t),
+        static_te_table=_static_te_table(t),
         name=t.string("name", f"mesh{k + 1}"),
         stiffness=model,
     )
     t.finish()
     return m
+
+
+def _static_te_table(t: _Table) -> tuple[tuple[float, float], ...]:
+    s_pts = t.raw("static_te_table_s", [])
+    e_pts = t.raw("static_te_table", [])
+    if not isinstance(s_pts, list) or not isinstance(e_pts, list) or len(s_pts) != len(e_pts):
+        raise ConfigError(t.field("static_te_table"), "expected two lists of equal length: mesh positions "
+                          "static_te_table_s in [0, 1) and static TE values static_te_table (m)")  # fmt: skip
+    s_v = [to_si(v, "dimensionless", f"{t.field('static_te_table_s')}[{i}]") for i, v in enumerate(s_pts)]
+    e_v = [to_si(v, "length", f"{t.field('static_te_table')}[{i}]") for i, v in enumerate(e_pts)]
+    return tuple(zip(s_v, e_v))
 
 
 def _static_te(t: _Table) -> tuple[tuple[float, float], ...]:

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..mesh.stiffness import ISO6336, Fourier, PotentialEnergy, Table
 from ..model.system import System
 from ..simulation import SimulationOptions
@@ -18,14 +20,14 @@ _ESCAPES = {"\\": "\\\\", '"': '\\"', "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f
 
 
 def _v(x) -> str:
-    if isinstance(x, bool):
+    if isinstance(x, (bool, np.bool_)):
         return "true" if x else "false"
-    if isinstance(x, int):
-        return str(x)
+    if isinstance(x, (int, np.integer)):
+        return str(int(x))
     if isinstance(x, float):
         if math.isinf(x) or math.isnan(x):
             raise ValueError(f"cannot write {x!r} to TOML")
-        return repr(x)
+        return repr(float(x))  # a numpy float64 reprs as np.float64(...)
     if isinstance(x, str):
         return '"' + "".join(_ESCAPES.get(c, c if c >= " " and c != "\x7f" else f"\\u{ord(c):04x}") for c in x) + '"'
     if isinstance(x, (list, tuple)):
@@ -136,6 +138,9 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
         if m.static_te:
             L.append(_line("static_te_amplitudes", [a for a, _ in m.static_te], "m, static TE per mesh order 1, 2, ..."))
             L.append(_line("static_te_phases", [p for _, p in m.static_te], "rad: e_s = sum A_k cos(2 pi k s + phase_k)"))
+        if m.static_te_table:
+            L.append(_line("static_te_table_s", [p for p, _ in m.static_te_table], "mesh positions in [0, 1)"))
+            L.append(_line("static_te_table", [e for _, e in m.static_te_table], "m, static TE at those positions"))
     for bw in system.bows:
         L += ["", "[[bow]]", _line("shaft", bw.shaft), _line("shape", bw.shape, "single-bend | double-bend | kink | custom"),
               _line("formulation", bw.formulation, "balanced (the paper's) | unbalanced (classical bowed rotor)")]  # fmt: skip

@@ -222,6 +222,12 @@ def assemble(system: System) -> Assembly:
         for h, (amp, phase) in enumerate(m.static_te):
             row[kin.MF_ES + 2 * h] = amp
             row[kin.MF_ES + 2 * h + 1] = phase
+        if m.static_te_table:
+            s_tab = np.array([p[0] for p in m.static_te_table])
+            e_tab = np.array([p[1] for p in m.static_te_table])
+            grid = np.arange(kin.N_ESTAB) / kin.N_ESTAB
+            row[kin.MF_NESTAB] = kin.N_ESTAB
+            row[kin.MF_ESTAB : kin.MF_ESTAB + kin.N_ESTAB] = np.interp(grid, s_tab, e_tab, period=1.0)
         mesh_i[k] = [ga.node - 1, gb.node - 1, kin.KINEMATICS_CODE[m.kinematics]]
 
     d = system.drive

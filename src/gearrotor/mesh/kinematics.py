@@ -28,7 +28,10 @@ N_ES = 8
 MF_NTAB = MF_ES + 2 * N_ES
 MF_TAB = MF_NTAB + 1
 N_TAB = 512
-N_MF = MF_TAB + 2 * N_TAB
+MF_NESTAB = MF_TAB + 2 * N_TAB  # number of points of a tabulated static transmission error
+MF_ESTAB = MF_NESTAB + 1  # e_s at s = j / n, j = 0..n-1 (periodic)
+N_ESTAB = 256
+N_MF = MF_ESTAB + N_ESTAB
 
 # node columns used here (see gearrotor.dynamics.assembly)
 _NF_OMEGA, _NF_ALPHA = 6, 11
@@ -133,6 +136,17 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out):
                 arg = 2.0 * math.pi * (h + 1) * s + mf[MF_ES + 2 * h + 1]
                 es += amp * math.cos(arg)
                 esd -= amp * math.sin(arg) * 2.0 * math.pi * (h + 1) * sdot
+    n_et = int(mf[MF_NESTAB])
+    if n_et > 0:  # tabulated e_s(s): periodic linear interpolation, its slope times s_dot
+        x = s * n_et
+        if x >= n_et:
+            x -= n_et
+        j = int(x) if x >= 0.0 else 0
+        j1 = j + 1 if j + 1 < n_et else 0
+        e0 = mf[MF_ESTAB + j]
+        de = mf[MF_ESTAB + j1] - e0
+        es += e0 + (x - j) * de
+        esd += de * n_et * sigma * mf[MF_ZA] * (w0 + wa) / (2.0 * math.pi)
     te = sigma * (r_ba * tha + r_bb * thb)
     ted = sigma * (r_ba * wa + r_bb * wb)
 

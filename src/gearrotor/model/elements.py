@@ -195,6 +195,10 @@ class Mesh:
         Static (unloaded) transmission error e_s as harmonics of the mesh position s:
         e_s = sum_k A_k cos(2 pi k s + phase_k), one (A_k (m), phase_k (rad)) per order
         k = 1, 2, ... (at most 8); empty for none (the paper).
+    static_te_table : tuple of (float, float)
+        Static transmission error as a table of (s, e_s (m)) points over one mesh cycle,
+        s in [0, 1) increasing, interpolated periodically (resampled on 256 points); added to
+        the harmonics. Empty for none.
     name : str
         Unique name.
     stiffness : StiffnessModel or None
@@ -214,6 +218,7 @@ class Mesh:
     gamma0: float = 0.0
     mesh_phase: float = 0.0
     static_te: tuple[tuple[float, float], ...] = ()
+    static_te_table: tuple[tuple[float, float], ...] = ()
     name: str = ""
     stiffness: StiffnessModel | None = None
 

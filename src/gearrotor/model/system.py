@@ -359,6 +359,14 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         for h, (amp, phase) in enumerate(m.static_te):
             _finite(amp, f"{p}.static_te_amplitudes[{h}]", "an amplitude in m")
             _finite(phase, f"{p}.static_te_phases[{h}]", "a phase in rad")
+        if m.static_te_table:
+            pts = [q for q, _ in m.static_te_table]
+            if len(pts) < 2 or any(not (math.isfinite(q) and 0.0 <= q < 1.0) for q in pts) or any(
+                b <= a for a, b in zip(pts, pts[1:])
+            ):
+                raise ConfigError(f"{p}.static_te_table_s", "expected at least 2 increasing mesh positions in [0, 1)")
+            for h, (_, e) in enumerate(m.static_te_table):
+                _finite(e, f"{p}.static_te_table[{h}]", "a static transmission error in m")
         _finite(m.mesh_phase, f"{p}.mesh_phase", "a fraction of a mesh cycle")
         if m.contact_ratio is not None:
             _finite(m.contact_ratio, f"{p}.contact_ratio", "a number in (1, 2) or None (from the geometry)")
