@@ -25,6 +25,9 @@ from ..model.elements import (
     Drive,
     Eccentricity,
     Gear,
+    BEAM_THEORIES,
+    FE_DAMPING,
+    SHAFT_MODELS,
     Material,
     Mesh,
     Shaft,
@@ -160,8 +163,11 @@ def _shaft(t: _Table) -> Shaft:
         density=m.quantity("density", "density", 7850.0),
     )
     m.finish()
+    model = t.string("model", "chain", SHAFT_MODELS)
+    theory = t.string("beam_theory", "timoshenko", BEAM_THEORIES)
+    fe_damping = t.string("fe_damping", "stiffness", FE_DAMPING)
     t.finish()
-    return Shaft(name, lengths, d, di, mat, lam)
+    return Shaft(name, lengths, d, di, mat, lam, model=model, beam_theory=theory, fe_damping=fe_damping)
 
 
 def _gear(t: _Table) -> Gear:

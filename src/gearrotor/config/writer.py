@@ -111,6 +111,10 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
               _line("youngs_modulus", s.material.youngs_modulus, "Pa"),
               _line("shear_modulus", s.material.shear_modulus, "Pa"),
               _line("density", s.material.density, "kg/m^3")]  # fmt: skip
+        if (s.model, s.beam_theory, s.fe_damping) != ("chain", "timoshenko", "stiffness"):
+            L[-4:-4] = [_line("model", s.model, "chain | fe (beam finite elements, 5 DOF per node)"),
+                        _line("beam_theory", s.beam_theory, "timoshenko | euler-bernoulli (fe only)"),
+                        _line("fe_damping", s.fe_damping, "stiffness (beta = 2 lambda / omega_1) | none (fe only)")]  # fmt: skip
     for g in system.gears:
         L += ["", "[[gear]]", _line("name", g.name), _line("node", g.node, "global node number"),
               _line("teeth", g.teeth), _line("module", g.module, "m"),

@@ -32,6 +32,12 @@ class Material:
     density: float = 7850.0
 
 
+#: Shaft models, beam theories of the ``fe`` model and its damping choices.
+SHAFT_MODELS = ("chain", "fe")
+BEAM_THEORIES = ("timoshenko", "euler-bernoulli")
+FE_DAMPING = ("stiffness", "none")
+
+
 @dataclass(frozen=True)
 class Shaft:
     """A shaft: a chain of nodes joined by segments (MODEL.md section 4).
@@ -49,7 +55,21 @@ class Shaft:
     material : Material
         Shaft material.
     damping_coefficient : float
-        The paper's lambda': segment damping c = 2 lambda sqrt(k / (1/m_j + 1/m_k)) (-).
+        The paper's lambda': segment damping c = 2 lambda sqrt(k / (1/m_j + 1/m_k)) (-) of the
+        ``chain`` model; for ``fe`` the damping ratio of :attr:`fe_damping`.
+    model : str
+        Shaft model: ``"chain"`` (the paper's 12EI/l^3 springs, 3 DOF per node, MODEL.md
+        section 4) or ``"fe"`` (beam finite elements of :mod:`gearrotor.fe`, one element per
+        segment, 5 DOF per node: x, y, theta and the slopes psi_x, psi_y;
+        :mod:`gearrotor.dynamics.fe_kernel`).
+    beam_theory : str
+        For ``fe``: ``"timoshenko"`` (shear and rotary inertia, the default) or
+        ``"euler-bernoulli"`` (neither, nor shaft gyroscopics).
+    fe_damping : str
+        For ``fe``: ``"stiffness"`` (stiffness-proportional C = beta K_beam on bending, beta =
+        2 lambda / omega_1, omega_1 the lowest bending natural frequency (rad/s) of the shaft
+        on its bearings with its gears and disks, the mesh left out, so that mode has the
+        damping ratio lambda; torsion keeps the chain's segment dampers) or ``"none"``.
     """
 
     name: str
@@ -58,6 +78,9 @@ class Shaft:
     inner_diameters: tuple[float, ...]
     material: Material = field(default_factory=Material)
     damping_coefficient: float = 0.025
+    model: str = "chain"
+    beam_theory: str = "timoshenko"
+    fe_damping: str = "stiffness"
 
     @classmethod
     def uniform(
@@ -69,6 +92,9 @@ class Shaft:
         inner_diameter: float = 0.0,
         material: Material | None = None,
         damping_coefficient: float = 0.025,
+        model: str = "chain",
+        beam_theory: str = "timoshenko",
+        fe_damping: str = "stiffness",
     ) -> "Shaft":
         """A shaft of ``n_nodes`` nodes and equal segments over ``length`` (m)."""
         n_seg = n_nodes - 1
@@ -79,6 +105,9 @@ class Shaft:
             inner_diameters=(inner_diameter,) * n_seg,
             material=material or Material(),
             damping_coefficient=damping_coefficient,
+            model=model,
+            beam_theory=beam_theory,
+            fe_damping=fe_damping,
         )
 
     @property

@@ -29,6 +29,9 @@ from .elements import (
     Eccentricity,
     Gear,
     Mesh,
+    BEAM_THEORIES,
+    FE_DAMPING,
+    SHAFT_MODELS,
     Shaft,
 )
 
@@ -269,6 +272,10 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         _positive(mat.shear_modulus, f"{p}.material.shear_modulus", "a positive modulus in Pa")
         _positive(mat.density, f"{p}.material.density", "a density >= 0 in kg/m^3", allow_zero=True)
         _positive(s.damping_coefficient, f"{p}.damping_coefficient", "a number >= 0", allow_zero=True)
+        for fname, choices in (("model", SHAFT_MODELS), ("beam_theory", BEAM_THEORIES), ("fe_damping", FE_DAMPING)):
+            v = getattr(s, fname)
+            if v not in choices:
+                raise ConfigError(f"{p}.{fname}", f"unknown value {v!r}; expected one of {list(choices)}")
 
     def check_node(node, field_):
         if not isinstance(node, int) or isinstance(node, bool) or not 1 <= node <= sys.n_nodes:
