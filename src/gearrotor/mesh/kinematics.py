@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 KINEMATICS_CODE = {"involute": 0, "paper": 1, "linear": 2}
@@ -263,10 +262,6 @@ def next_switch(mf, mi, t, q, qd, node_f, dof):
     boundary = edge if s < edge else 1.0
     return t + (boundary - s) / rate
 
-
-def new_output_row() -> np.ndarray:
-    """A work row for :func:`mesh_eval`."""
-    return np.zeros(N_MO)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)

@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
 
 from ..errors import ConfigError
 
@@ -93,8 +92,3 @@ def substeps(dt: float, sample_dt: float) -> int:
     if n < 1 or abs(n * dt - sample_dt) > 1e-9 * sample_dt:
         raise ConfigError("simulation.dt", f"the output interval {sample_dt:.6g} s must be a whole multiple of dt = {dt:.6g} s")
     return int(n)
-
-
-def translation_limit(asm_dof: np.ndarray, diameters: list[float]) -> float:
-    """Displacement (m) beyond which a run is taken to have diverged: a tenth of the thinnest shaft."""
-    return 0.1 * min(diameters)
