@@ -267,8 +267,8 @@ def config(preset, kinematics, case, duration, transient, sample_dt):
         make_preset(preset)  # raises the ConfigError naming the known presets
     kwargs = {"kinematics": kinematics}
     if case is not None:
-        if preset != "paper":
-            raise ConfigError("--case", "is defined for the preset 'paper' only")
+        if preset not in ("paper", "paper-fe"):
+            raise ConfigError("--case", "is defined for the presets 'paper' and 'paper-fe' only")
         kwargs["bow"] = PAPER_CASES[case]
     system = make_preset(preset, **kwargs).validate()
     options = SimulationOptions(transient=transient, duration=duration, sample_dt=sample_dt)

@@ -114,7 +114,7 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
         if (s.model, s.beam_theory, s.fe_damping) != ("chain", "timoshenko", "stiffness"):
             L[-4:-4] = [_line("model", s.model, "chain | fe (beam finite elements, 5 DOF per node)"),
                         _line("beam_theory", s.beam_theory, "timoshenko | euler-bernoulli (fe only)"),
-                        _line("fe_damping", s.fe_damping, "stiffness (beta = 2 lambda / omega_1) | none (fe only)")]  # fmt: skip
+                        _line("fe_damping", s.fe_damping, "stiffness (beta = 2 lambda / omega_1) | modal | none (fe only)")]  # fmt: skip
     for g in system.gears:
         L += ["", "[[gear]]", _line("name", g.name), _line("node", g.node, "global node number"),
               _line("teeth", g.teeth), _line("module", g.module, "m"),

@@ -69,6 +69,11 @@ class Assembly:
         return self.node_f.shape[0]
 
     @property
+    def is_fe(self) -> bool:
+        """Whether the system has beam finite-element shafts (:mod:`.fe_assembly`)."""
+        return False
+
+    @property
     def n_dof(self) -> int:
         """Number of DOF."""
         return int(self.dof.max()) + 1
@@ -123,7 +128,22 @@ def _stiffness(system: System, mesh, contact_ratio: float):
 
 
 def assemble(system: System) -> Assembly:
-    """Pack ``system`` into an :class:`Assembly` (validates it first)."""
+    """Pack ``system`` into an :class:`Assembly` (validates it first).
+
+    A system with any ``fe`` shaft (``Shaft.model``) gives an
+    :class:`~gearrotor.dynamics.fe_assembly.FEAssembly`, with 5 DOF on the nodes of its FE
+    shafts and the kernel :mod:`gearrotor.dynamics.fe_kernel`.
+    """
+    base = _assemble_chain(system)
+    if any(s.model == "fe" for s in system.shafts):
+        from .fe_assembly import assemble_fe
+
+        return assemble_fe(system, base)
+    return base
+
+
+def _assemble_chain(system: System) -> Assembly:
+    """The chain model's :class:`Assembly` of ``system``."""
     system.validate()
     n = system.n_nodes
     node_f = np.zeros((n, N_NF))

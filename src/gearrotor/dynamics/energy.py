@@ -56,6 +56,8 @@ def energy(asm: Assembly, t, q, qd) -> tuple[np.ndarray | float, np.ndarray | fl
     ns = q2.shape[0]
     tt = np.broadcast_to(np.asarray(t, dtype=float), (ns,))
 
+    if asm.is_fe:
+        raise NotImplementedError("energy() covers the chain shaft model only; the system has fe shafts")
     nf = asm.node_f
     m, J, e, chi = nf[:, NF_M], nf[:, NF_J], nf[:, NF_E], nf[:, NF_CHI]
     rho, psi, om = nf[:, NF_RHO], nf[:, NF_PSI], nf[:, NF_OMEGA]

@@ -21,14 +21,23 @@ from .kernel import forces, work_arrays
 def generalized_forces(asm: Assembly, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     """Generalized forces (N, N m) on every DOF at time ``t`` (s) and state (q, qd)."""
     W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
-    forces(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
+    _forces(asm)(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
     return f
+
+
+def _forces(asm: Assembly):
+    """The compiled force function of the assembly's shaft model."""
+    if asm.is_fe:
+        from .fe_kernel import forces as fe_forces
+
+        return fe_forces
+    return forces
 
 
 def mesh_outputs(asm: Assembly, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     """Mesh quantities (rows of :mod:`gearrotor.mesh.kinematics` ``MO_*``) at a state."""
     W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
-    forces(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
+    _forces(asm)(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
     return mo[: asm.mesh_i.shape[0]].copy()
 
 
@@ -86,7 +95,12 @@ def _input_node(asm: Assembly) -> int:
 
 
 def mass_matrix(asm: Assembly) -> np.ndarray:
-    """Mass matrix of the healthy system (diag m, m, J per node) (kg, kg m^2)."""
+    """Mass matrix of the healthy system (diag m, m, J per node) (kg, kg m^2).
+
+    With FE shafts, the constant M0 of :mod:`.fe_assembly` (consistent on the FE shafts).
+    """
+    if asm.is_fe:
+        return asm.M0.copy()
     n = asm.n_dof
     M = np.zeros((n, n))
     for i in range(asm.n_nodes):
@@ -146,9 +160,14 @@ def largest_rate(asm: Assembly, q0: np.ndarray | None = None) -> float:
     if asm.held_dof >= 0:
         keep = keep[keep != asm.held_dof]
     n = len(keep)
-    Minv = 1.0 / np.diag(M)[keep]
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv[:, None] * K[np.ix_(keep, keep)]
-    A[n:, n:] = -Minv[:, None] * C[np.ix_(keep, keep)]
+    if asm.is_fe:
+        Mk = M[np.ix_(keep, keep)]
+        A[n:, :n] = -np.linalg.solve(Mk, K[np.ix_(keep, keep)])
+        A[n:, n:] = -np.linalg.solve(Mk, C[np.ix_(keep, keep)])
+    else:
+        Minv = 1.0 / np.diag(M)[keep]
+        A[n:, :n] = -Minv[:, None] * K[np.ix_(keep, keep)]
+        A[n:, n:] = -Minv[:, None] * C[np.ix_(keep, keep)]
     return float(np.max(np.abs(scipy.linalg.eigvals(A))))

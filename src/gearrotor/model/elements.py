@@ -34,8 +34,8 @@ class Material:
 
 #: Shaft models, beam theories of the ``fe`` model and its damping choices.
 SHAFT_MODELS = ("chain", "fe")
-BEAM_THEORIES = ("timoshenko", "euler-bernoulli")
-FE_DAMPING = ("stiffness", "none")
+BEAM_THEORIES = ("timoshenko", "rayleigh", "shear-beam", "euler-bernoulli")
+FE_DAMPING = ("stiffness", "modal", "none")
 
 
 @dataclass(frozen=True)
@@ -63,13 +63,17 @@ class Shaft:
         segment, 5 DOF per node: x, y, theta and the slopes psi_x, psi_y;
         :mod:`gearrotor.dynamics.fe_kernel`).
     beam_theory : str
-        For ``fe``: ``"timoshenko"`` (shear and rotary inertia, the default) or
-        ``"euler-bernoulli"`` (neither, nor shaft gyroscopics).
+        For ``fe``: ``"timoshenko"`` (shear and rotary inertia, the default), ``"rayleigh"``
+        (rotary inertia, no shear), ``"shear-beam"`` (shear, no rotary inertia nor shaft
+        gyroscopics) or ``"euler-bernoulli"`` (neither).
     fe_damping : str
         For ``fe``: ``"stiffness"`` (stiffness-proportional C = beta K_beam on bending, beta =
         2 lambda / omega_1, omega_1 the lowest bending natural frequency (rad/s) of the shaft
         on its bearings with its gears and disks, the mesh left out, so that mode has the
-        damping ratio lambda; torsion keeps the chain's segment dampers) or ``"none"``.
+        damping ratio lambda; its higher modes are overdamped and make RK4's step small),
+        ``"modal"`` (ratio lambda on every free-free bending mode of the shaft) or ``"none"``.
+        Torsion keeps the chain's segment dampers in all three
+        (:mod:`gearrotor.dynamics.fe_assembly`).
     """
 
     name: str

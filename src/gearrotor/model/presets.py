@@ -6,11 +6,14 @@ with its Table 1 reconstructed in MODEL.md section 11 (gear pair and bearings fr
 this pair; shafts chosen). Node numbering as in the paper: 1-10 pinion shaft, 11-20 gear
 shaft; pinion at node 6, gear at node 16; bearings at 2, 10, 12, 20; input torque at node 1,
 load at node 11.
+
+``paper-fe``: the same system with beam finite-element shafts (:func:`paper_fe`).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Callable
 
 from ..errors import ConfigError
@@ -58,8 +61,35 @@ def paper(kinematics: str = "involute", bow: dict[str, float] | None = None) -> 
     return System(shafts, gears, bearings, meshes, drive, bows=bows, gravity=9.81, name="paper")
 
 
+def paper_fe(kinematics: str = "involute", bow: dict[str, float] | None = None,
+             beam_theory: str = "timoshenko", fe_damping: str = "modal") -> System:  # fmt: skip
+    """The paper's system with beam finite-element shafts (``Shaft.model = "fe"``).
+
+    As :func:`paper` (MODEL.md section 11: same nodes, gears, bearings at nodes 2, 10, 12, 20,
+    mesh, drive and bow cases), but each shaft is 9 beam elements (5 DOF per node, 100 DOF in
+    all) instead of the 12EI/l^3 chain, which is about 9x too stiff in bending (MODEL.md
+    section 12, B6); shaft damping ratio lambda = 0.025 on every bending mode of each shaft
+    (``"modal"``): stiffness-proportional damping tuned to the first mode would overdamp the
+    100 kHz element modes and force a 0.2 us RK4 step for no physical gain
+    (:mod:`gearrotor.dynamics.fe_assembly`).
+
+    Parameters
+    ----------
+    kinematics, bow
+        As for :func:`paper`.
+    beam_theory : str
+        ``"timoshenko"`` (default) or ``"euler-bernoulli"``.
+    fe_damping : str
+        ``"modal"`` (default: the same ratio on every bending mode), ``"stiffness"``
+        (beta K with beta = 2 lambda / omega_1; about 12x smaller RK4 steps) or ``"none"`` (:attr:`gearrotor.model.elements.Shaft.fe_damping`).
+    """
+    base = paper(kinematics, bow)
+    shafts = tuple(replace(s, model="fe", beam_theory=beam_theory, fe_damping=fe_damping) for s in base.shafts)
+    return replace(base, shafts=shafts, name="paper-fe")
+
+
 #: Presets by name.
-PRESETS: dict[str, Callable[..., System]] = {"paper": paper}
+PRESETS: dict[str, Callable[..., System]] = {"paper": paper, "paper-fe": paper_fe}
 
 
 def preset(name: str, **kwargs) -> System:
