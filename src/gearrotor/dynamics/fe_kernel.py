@@ -21,8 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..mesh.kinematics import MF_RBA, MF_RBB, MF_SIGMA, MI_NODE_A, MI_NODE_B, MO_F, MO_NX, MO_NY, mesh_eval
-from .kernel import record_from
+from .kernel import record_from, support_and_mesh_forces
 
 _PHID, _CB, _SB, _CE, _SE = 0, 6, 7, 8, 9
 
@@ -98,34 +97,7 @@ def forces(t, q, qd, P, W, f, mo):
         e = node_f[i, 2]
         if e != 0.0:
             f[it] -= node_f[i, 0] * g * e * W[i, _CE]
-    # bearings
-    for b in range(brg_i.shape[0]):
-        i = brg_i[b]
-        ix = dof[i, 0]
-        iy = dof[i, 1]
-        f[ix] -= brg_f[b, 0] * q[ix] + brg_f[b, 2] * qd[ix]
-        f[iy] -= brg_f[b, 1] * q[iy] + brg_f[b, 3] * qd[iy]
-    # torques
-    for k in range(trq_i.shape[0]):
-        it = dof[trq_i[k], 2]
-        f[it] += trq_f[k, 0] - trq_f[k, 1] * qd[it]
-    # meshes
-    static_mode = par_i[1]
-    for k in range(mesh_i.shape[0]):
-        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f, dof, static_mode, mesh_mode[k], mo[k])
-        F = mo[k, MO_F]
-        if F != 0.0:
-            na = mesh_i[k, MI_NODE_A]
-            nb = mesh_i[k, MI_NODE_B]
-            fx = F * mo[k, MO_NX]
-            fy = F * mo[k, MO_NY]
-            f[dof[na, 0]] -= fx
-            f[dof[na, 1]] -= fy
-            f[dof[nb, 0]] += fx
-            f[dof[nb, 1]] += fy
-            sf = mesh_f[k, MF_SIGMA] * F
-            f[dof[na, 2]] -= sf * mesh_f[k, MF_RBA]
-            f[dof[nb, 2]] -= sf * mesh_f[k, MF_RBB]
+    support_and_mesh_forces(t, q, qd, P, f, mo)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)

@@ -20,6 +20,42 @@ N_WORK = 10
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def support_and_mesh_forces(t, q, qd, P, f, mo):
+    """Add the bearing, torque and mesh forces to ``f``: the part of the generalized forces
+    that reads only the x, y, theta DOF of the nodes, whatever the shaft model (the beam
+    kernel's parameter tuple starts with the same 13 entries)."""
+    node_f, dof, _, _, brg_f, brg_i, mesh_f, mesh_i, trq_f, trq_i, _, par_i, mesh_mode = P[:13]
+    # bearings
+    for b in range(brg_i.shape[0]):
+        i = brg_i[b]
+        ix = dof[i, 0]
+        iy = dof[i, 1]
+        f[ix] -= brg_f[b, 0] * q[ix] + brg_f[b, 2] * qd[ix]
+        f[iy] -= brg_f[b, 1] * q[iy] + brg_f[b, 3] * qd[iy]
+    # torques
+    for k in range(trq_i.shape[0]):
+        it = dof[trq_i[k], 2]
+        f[it] += trq_f[k, 0] - trq_f[k, 1] * qd[it]
+    # meshes
+    static_mode = par_i[1]
+    for k in range(mesh_i.shape[0]):
+        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f, dof, static_mode, mesh_mode[k], mo[k])
+        F = mo[k, MO_F]
+        if F != 0.0:
+            na = mesh_i[k, MI_NODE_A]
+            nb = mesh_i[k, MI_NODE_B]
+            fx = F * mo[k, MO_NX]
+            fy = F * mo[k, MO_NY]
+            f[dof[na, 0]] -= fx
+            f[dof[na, 1]] -= fy
+            f[dof[nb, 0]] += fx
+            f[dof[nb, 1]] += fy
+            sf = mesh_f[k, MF_SIGMA] * F
+            f[dof[na, 2]] -= sf * mesh_f[k, MF_RBA]
+            f[dof[nb, 2]] -= sf * mesh_f[k, MF_RBB]
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def forces(t, q, qd, P, W, f, mo):
     """Generalized forces on every DOF (N, N m), without the inertial (centrifugal) terms.
 
@@ -110,34 +146,7 @@ def forces(t, q, qd, P, W, f, mo):
         e = node_f[i, 2]
         if e != 0.0:
             f[it] -= m * g * e * W[i, _CE]
-    # bearings
-    for b in range(brg_i.shape[0]):
-        i = brg_i[b]
-        ix = dof[i, 0]
-        iy = dof[i, 1]
-        f[ix] -= brg_f[b, 0] * q[ix] + brg_f[b, 2] * qd[ix]
-        f[iy] -= brg_f[b, 1] * q[iy] + brg_f[b, 3] * qd[iy]
-    # torques
-    for k in range(trq_i.shape[0]):
-        it = dof[trq_i[k], 2]
-        f[it] += trq_f[k, 0] - trq_f[k, 1] * qd[it]
-    # meshes
-    static_mode = par_i[1]
-    for k in range(mesh_i.shape[0]):
-        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f, dof, static_mode, mesh_mode[k], mo[k])
-        F = mo[k, MO_F]
-        if F != 0.0:
-            na = mesh_i[k, MI_NODE_A]
-            nb = mesh_i[k, MI_NODE_B]
-            fx = F * mo[k, MO_NX]
-            fy = F * mo[k, MO_NY]
-            f[dof[na, 0]] -= fx
-            f[dof[na, 1]] -= fy
-            f[dof[nb, 0]] += fx
-            f[dof[nb, 1]] += fy
-            sf = mesh_f[k, MF_SIGMA] * F
-            f[dof[na, 2]] -= sf * mesh_f[k, MF_RBA]
-            f[dof[nb, 2]] -= sf * mesh_f[k, MF_RBB]
+    support_and_mesh_forces(t, q, qd, P, f, mo)
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)

@@ -384,9 +384,20 @@ class Runner:
                 isolate = bool(suspects)  # after a pool broke, rerun its cases one by one to find the culprit
                 source = suspects if isolate else pending
                 limit = 1 if isolate else backend.window
+                pool_broke = False
                 while source and len(running) < limit:
                     case = source.popleft()
-                    running[backend.submit(func, case)] = case
+                    try:
+                        running[backend.submit(func, case)] = case
+                    except cf.process.BrokenProcessPool:  # a worker died since the last wait
+                        source.appendleft(case)
+                        pool_broke = True
+                        break
+                if pool_broke:
+                    suspects.extend(running.values())  # every case in flight died with the pool
+                    running.clear()
+                    backend.restart()
+                    continue
                 done, _ = backend.wait(list(running))
                 broken = False
                 for fut in done:
