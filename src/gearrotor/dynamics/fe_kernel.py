@@ -26,6 +26,16 @@ from .kernel import record_from, support_and_mesh_forces
 _PHID, _CB, _SB, _CE, _SE = 0, 6, 7, 8, 9
 
 
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def _rotated_bow(dof, tilt, bow0, i, p, c, sn):
+    """DOF pair and shaft-fixed bow of node ``i`` turned by the angle (cos c, sin sn): part
+    ``p`` = 0 is the displacement (x, y), 1 the slope (psi_x, psi_y)."""
+    ix, iy = (dof[i, 0], dof[i, 1]) if p == 0 else (tilt[i, 0], tilt[i, 1])
+    bx0 = bow0[i, 2 * p]
+    by0 = bow0[i, 2 * p + 1]
+    return ix, iy, c * bx0 - sn * by0, sn * bx0 + c * by0
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def forces(t, q, qd, P, W, f, mo):
     """Generalized forces on every DOF (N, N m), without the inertial (centrifugal) terms."""
@@ -47,17 +57,8 @@ def forces(t, q, qd, P, W, f, mo):
         W[i, _CB] = c
         W[i, _SB] = sn
         for p in range(2):
-            bx0 = bow0[i, 2 * p]
-            by0 = bow0[i, 2 * p + 1]
-            if bx0 != 0.0 or by0 != 0.0:
-                if p == 0:
-                    ix = dof[i, 0]
-                    iy = dof[i, 1]
-                else:
-                    ix = tilt[i, 0]
-                    iy = tilt[i, 1]
-                bx = c * bx0 - sn * by0
-                by = sn * bx0 + c * by0
+            if bow0[i, 2 * p] != 0.0 or bow0[i, 2 * p + 1] != 0.0:
+                ix, iy, bx, by = _rotated_bow(dof, tilt, bow0, i, p, c, sn)
                 sv[ix, 0] -= bx
                 sv[iy, 0] -= by
                 sv[ix, 1] += phid * by
@@ -82,17 +83,8 @@ def forces(t, q, qd, P, W, f, mo):
         c = W[i, _CB]
         sn = W[i, _SB]
         for p in range(2):
-            bx0 = bow0[i, 2 * p]
-            by0 = bow0[i, 2 * p + 1]
-            if bx0 != 0.0 or by0 != 0.0:
-                if p == 0:
-                    ix = dof[i, 0]
-                    iy = dof[i, 1]
-                else:
-                    ix = tilt[i, 0]
-                    iy = tilt[i, 1]
-                bx = c * bx0 - sn * by0
-                by = sn * bx0 + c * by0
+            if bow0[i, 2 * p] != 0.0 or bow0[i, 2 * p + 1] != 0.0:
+                ix, iy, bx, by = _rotated_bow(dof, tilt, bow0, i, p, c, sn)
                 f[it] += sv[ix, 2] * by - sv[iy, 2] * bx
         e = node_f[i, 2]
         if e != 0.0:
