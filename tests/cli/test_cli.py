@@ -43,7 +43,7 @@ def test_help_in_a_real_process():
         assert command in out.stdout
 
 
-@pytest.mark.parametrize("command", ["paper", "simulate", "config", "info"])
+@pytest.mark.parametrize("command", sorted(main.commands))
 def test_every_command_and_option_has_help(command):
     cmd = main.commands[command]
     assert cmd.help

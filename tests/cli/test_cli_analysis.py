@@ -9,7 +9,6 @@ import pandas as pd
 import pytest
 
 import gearrotor as gr
-from gearrotor.cli import main
 from tests.cli.helpers import assert_one_line_error, run
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -26,16 +25,6 @@ def config_file(tmp_path) -> Path:
     path = tmp_path / "lin.toml"
     path.write_text(res.stdout)
     return path
-
-
-@pytest.mark.parametrize("command", ["modes", "campbell"])
-def test_help(command):
-    cmd = main.commands[command]
-    assert cmd.help
-    for p in cmd.params:
-        if p.param_type_name == "option":
-            assert p.help, f"{command} {p.opts}"
-    assert run(command, "--help").exit_code == 0
 
 
 def test_modes_of_the_paper_preset(tmp_path):

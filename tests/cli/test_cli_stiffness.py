@@ -9,7 +9,6 @@ import pandas as pd
 import pytest
 
 import gearrotor as gr
-from gearrotor.cli import main
 from tests.cli.helpers import run
 from gearrotor.config import dumps
 from gearrotor.mesh.stiffness import Fourier, PotentialEnergy
@@ -74,8 +73,3 @@ def test_bad_model_in_a_configuration(tmp_path):
     assert res.exit_code == 2
     assert res.stderr.strip().startswith(f"error: {path}: mesh[0].poisson_ratio: must be a Poisson ratio")
 
-
-def test_help():
-    cmd = main.commands["stiffness"]
-    assert cmd.help and all(p.help for p in cmd.params if p.param_type_name == "option")
-    assert run("stiffness", "--help").exit_code == 0
