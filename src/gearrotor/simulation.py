@@ -165,10 +165,6 @@ class Simulation:
         opt = self.options
         self._check_speed(t0)
         asm = self.assembly
-        if asm.is_fe:  # beam finite-element shafts: the same integrators over the FE kernel
-            from .solvers.rebind import fe_solvers
-
-            rk4_samples, dopri5_samples = fe_solvers()
         P = asm.params()
         nd, nm, nb = asm.n_dof, asm.mesh_i.shape[0], asm.brg_i.shape[0]
         y = (self.initial_state() if y0 is None else np.array(y0, dtype=float)).copy()

@@ -14,10 +14,9 @@ import pytest
 
 from gearrotor import config, fe
 from gearrotor.dynamics import linear
-from gearrotor.dynamics.assembly import _assemble_chain, assemble
-from gearrotor.dynamics.fe_assembly import BEAM_MODELS, FEAssembly, assemble_fe
-from gearrotor.dynamics.fe_kernel import evaluate_rhs as fe_rhs
-from gearrotor.dynamics.kernel import evaluate_rhs as chain_rhs
+from gearrotor.dynamics.assembly import assemble
+from gearrotor.dynamics.kernel import evaluate_rhs
+from gearrotor.dynamics.shafts import BEAM_MODELS
 from gearrotor.errors import ConfigError
 from gearrotor.mesh import kinematics as kin
 from gearrotor.model.elements import Eccentricity
@@ -46,9 +45,9 @@ def _pinion_shaft_fe(system, theory="timoshenko"):
 
 def test_paper_fe_is_fe_and_chain_paper_is_not():
     a = assemble(paper())
-    assert not a.is_fe and type(a).__name__ == "Assembly" and a.n_dof == 60
+    assert not a.has_tilts and a.n_dof == 60
     b = assemble(preset("paper-fe"))
-    assert isinstance(b, FEAssembly) and b.n_dof == 100
+    assert b.has_tilts and b.n_dof == 100
     # x, y adjacent (the mesh reads q[ix + 1]), slopes after theta on FE nodes
     assert np.all(b.dof[:, 1] == b.dof[:, 0] + 1) and np.all(b.tilt[:, 0] == b.dof[:, 2] + 1)
 
@@ -92,13 +91,14 @@ def test_static_deflection_under_gravity():
 
 
 @pytest.mark.parametrize("formulation", ["balanced", "unbalanced"])
-def test_fe_kernel_over_chain_shafts_equals_chain_kernel(formulation):
-    """The FE kernel with the chain's springs in K and C reproduces the chain kernel."""
+def test_general_mass_solver_over_chain_shafts_equals_the_closed_form(formulation):
+    """The general mass solve (inverse of M0 and Woodbury over the eccentric couplings, as for
+    beam shafts) reproduces the closed-form per-node solve of the chain model."""
     system = paper(bow={"pinion_shaft": 0.05e-3, "gear_shaft": 0.02e-3})
     system = replace(system, bows=tuple(replace(b, formulation=formulation) for b in system.bows),
                      eccentricities=(Eccentricity(node=3, value=20e-6, phase=0.7),))  # fmt: skip
-    base = _assemble_chain(system)
-    a = assemble_fe(system, base)
+    base = assemble(system)
+    a = assemble(system, mass_solver="general")
     assert a.n_dof == base.n_dof == 60
     rng = np.random.default_rng(1)
     nd = base.n_dof
@@ -106,8 +106,8 @@ def test_fe_kernel_over_chain_shafts_equals_chain_kernel(formulation):
     y[base.dof[:, 2]] = rng.normal(0, 1e-4, base.n_nodes)
     y[nd + base.dof[:, 2]] = rng.normal(0, 1.0, base.n_nodes)
     for t in (0.0, 1.234e-3):
-        d_chain = chain_rhs(base, t, y)
-        d_fe = fe_rhs(a, t, y)
+        d_chain = evaluate_rhs(base, t, y)
+        d_fe = evaluate_rhs(a, t, y)
         scale = np.abs(d_chain[nd:]).max()
         np.testing.assert_allclose(d_fe, d_chain, rtol=1e-9, atol=1e-9 * scale)
 
@@ -158,7 +158,7 @@ def test_modal_damping_ratio_on_every_free_free_mode():
     a = assemble(system)
     n = system.shafts[0].n_nodes
     lat = np.sort(np.concatenate([a.dof[:n, 0], a.dof[:n, 1], a.tilt[:n, 0], a.tilt[:n, 1]]))
-    Kl, Ml, Cl = (A[np.ix_(lat, lat)] for A in (a.K, a.M0, a.C))
+    Kl, Ml, Cl = (A.toarray()[np.ix_(lat, lat)] for A in (a.K, a.M0, a.C))
     lam, phi = scipy.linalg.eigh(Kl, Ml)
     modal = phi.T @ Cl @ phi
     w = np.sqrt(np.clip(lam, 0, None))
@@ -179,7 +179,7 @@ def test_element_energies_sum_to_shaft_strain_energy():
     _, phi, _ = eigen(M, K, a.held_dof)
     parts = element_energies(a, q0, phi[:, :12])
     shaft = parts["segment_lateral"].sum(axis=0) + parts["segment_torsional"].sum(axis=0)
-    full = 0.5 * np.einsum("im,ij,jm->m", phi[:, :12], a.K, phi[:, :12])
+    full = 0.5 * np.einsum("im,ij,jm->m", phi[:, :12], a.K.toarray(), phi[:, :12])
     np.testing.assert_allclose(shaft, full, rtol=1e-9, atol=1e-12 * full.max())
 
 

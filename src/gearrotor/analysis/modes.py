@@ -205,14 +205,9 @@ def element_energies(asm: Assembly, q0: np.ndarray, phi: np.ndarray) -> dict[str
     """
     d = asm.dof
     j, k = asm.seg_i[:, 0], asm.seg_i[:, 1]
-    dx = phi[d[k, 0]] - phi[d[j, 0]]
-    dy = phi[d[k, 1]] - phi[d[j, 1]]
     dt = phi[d[k, 2]] - phi[d[j, 2]]
-    if asm.is_fe:  # beam elements: 1/2 phi_e^T K_e phi_e over each segment's lateral DOF
-        pe = phi[asm.seg_lat_dofs]  # (n_seg, 8, n_modes)
-        seg_lat = 0.5 * np.einsum("sim,sij,sjm->sm", pe, asm.seg_lat_k, pe)
-    else:
-        seg_lat = 0.5 * asm.seg_f[:, 0:1] * (dx**2 + dy**2)
+    pe = phi[asm.seg_lat_dofs]  # (n_seg, 8, n_modes): 1/2 phi_e^T K_e phi_e of each segment's bending
+    seg_lat = 0.5 * np.einsum("sim,sij,sjm->sm", pe, asm.seg_lat_k, pe)
     seg_tor = 0.5 * asm.seg_f[:, 1:2] * dt**2
     b = asm.brg_i
     brg = 0.5 * (asm.brg_f[:, 0:1] * phi[d[b, 0]] ** 2 + asm.brg_f[:, 1:2] * phi[d[b, 1]] ** 2)
@@ -233,9 +228,9 @@ def _result(system, asm, M, C, K, omega, phi, rigid, parts, symmetric) -> ModalR
         geometric = np.where(rigid, np.nan, (full - total) / full)
         zeta = np.where(rigid, np.nan, np.einsum("im,ij,jm->m", phi, C, phi) / (2 * omega))
     d = asm.dof
-    mass = np.diag(M)
-    kin_t = (mass[d[:, 2], None] * phi[d[:, 2]] ** 2).sum(axis=0)
-    kin = np.einsum("im,ij,jm->m", phi, M, phi) if asm.is_fe else (mass[:, None] * phi**2).sum(axis=0)
+    th = d[:, 2]
+    kin_t = np.einsum("im,ij,jm->m", phi[th], M[np.ix_(th, th)], phi[th])
+    kin = np.einsum("im,ij,jm->m", phi, M, phi)
 
     shaft_of = np.array([system.shaft_of_node(i + 1) for i in range(system.n_nodes)])
     pos = np.concatenate([np.asarray(s.node_positions) for s in system.shafts])

@@ -79,6 +79,12 @@ class BaselineModel:
             raise NotImplementedError("the baseline knows the rectangular mesh stiffness without static TE only")
         if np.any(asm.node_f[:, A.NF_ALPHA] != 0):
             raise NotImplementedError("the baseline knows constant nominal speeds only")
+        if asm.has_tilts:
+            fe = [s.name for s in getattr(system, "shafts", ()) if s.model == "fe"]
+            raise NotImplementedError(
+                f"the NumPy baseline implements the chain shaft model only (x, y, theta per node); beam shafts "
+                f"{fe or ''} (Shaft.model = 'fe') are not in it: benchmark them against the kernel itself"
+            )
         self.assembly = asm
         nf = asm.node_f
         n = nf.shape[0]

@@ -1,30 +1,35 @@
-"""Assembly of a :class:`~gearrotor.model.system.System` into flat arrays for the kernel.
+"""Assembly of a :class:`~gearrotor.model.system.System` into one linear structure and the
+force elements, for every shaft model.
 
-The kernel never sees the model objects: it reads the per-node, per-segment, per-bearing,
-per-mesh and per-load rows packed here. The per-node DOF layout lives only in ``dof`` (node ->
-indices of x, y, theta), so a shaft model with more DOF per node (tilts) changes this module
-and the shaft element, not the mesh, the loads or the solvers.
+The structure is constant: a DOF map per node (x, y, theta, and the tilts psi_x, psi_y on the
+nodes of beam shafts), sparse mass M0, stiffness K, damping C and gyroscopic G (per unit spin
+speed) matrices built by one block builder per shaft model (:mod:`gearrotor.dynamics.shafts`),
+the gravity load, the bow as a rotating displacement-and-slope shape and the eccentric nodes.
+The force elements (bearings, torques, meshes) are rows of parameters read by the kernel
+whatever the shaft model. The DOF layout is node-major: x, y, theta of a node, then its tilts.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..errors import ConfigError
-from ..mesh import kinematics as kin
+from ..fe.shaft import bow_dofs
 from ..model.bow import node_offsets
 from ..model.system import System
+from .forces import force_rows
+from .kernel import (
+    MASS_GENERAL, MASS_NODAL, N_NF, NF_ALPHA, NF_CCHI, NF_CHI, NF_CPSI, NF_E, NF_J, NF_M, NF_OMEGA, NF_PSI, NF_RHO,
+    NF_SCHI, NF_SPSI, PF_G, PI_HELD, PI_MASS, PI_STATIC, KernelData,
+)  # fmt: skip
+from .shafts import Attachment, ShaftBlock, beam_block, chain_block
 
-# node float columns (cos/sin of psi and chi are kept for the kernel; alpha is the nominal
-# angular acceleration of a speed ramp)
-NF_M, NF_J, NF_E, NF_CHI, NF_RHO, NF_PSI, NF_OMEGA, NF_CPSI, NF_SPSI, NF_CCHI, NF_SCHI, NF_ALPHA = range(12)
-N_NF = 12
-# global float / int parameters
-PF_G = 0
-PI_HELD, PI_STATIC = 0, 1
+#: Mass solvers by name (``assemble(..., mass_solver=)``).
+MASS_SOLVERS = {"nodal": MASS_NODAL, "general": MASS_GENERAL}
 
 
 @dataclass(frozen=True)
@@ -34,24 +39,35 @@ class Assembly:
     Attributes
     ----------
     node_f : (n, 12) float array
-        m, J, e, chi, rho, psi, omega of each node, cos psi, sin psi, cos chi, sin chi, and
-        the nominal angular acceleration alpha (rad/s^2).
-    dof : (n, 3) int array
-        Indices of x, y, theta of each node in the DOF vector.
+        Per node (columns ``NF_*`` of :mod:`.kernel`): lumped m, J, eccentricity e, chi, bow
+        rho, psi, nominal speed omega, cos psi, sin psi, cos chi, sin chi, nominal angular
+        acceleration alpha (rad/s^2).
+    dof, tilt : (n, 3), (n, 2) int arrays
+        Indices of x, y, theta and of psi_x, psi_y (-1: not a DOF) of each node.
+    bow0 : (n, 4) float array
+        Bow displacement and slope (bx, by, bpsix, bpsiy) at shaft angle 0 (m, rad).
+    K, C, G, M0 : scipy.sparse CSR matrices (n_dof, n_dof)
+        Shaft stiffness, shaft damping, gyroscopic matrix per unit speed, healthy mass.
+    grav : (n_dof,) array
+        Gravity load (N, N m).
     seg_f, seg_i : arrays
-        Per segment: lateral and torsional stiffness and damping; end nodes (0-based).
-    brg_f, brg_i : arrays
-        Per bearing: kx, ky, cx, cy; node.
-    mesh_f, mesh_i : arrays
-        Per mesh: the rows of :mod:`gearrotor.mesh.kinematics`.
-    trq_f, trq_i : arrays
-        Per applied torque: signed torque (N m) and motor slope (N m s/rad); node.
+        Per segment: k_lateral, k_theta, c_lateral, c_theta (lateral ones 0 on beam shafts);
+        end nodes (0-based).
+    seg_lat_dofs, seg_lat_k : (n_seg, 8) int, (n_seg, 8, 8) float arrays
+        Per segment, the lateral DOF and its bending stiffness on them (element energies).
+    brg_f, brg_i, trq_f, trq_i, mesh_f, mesh_i : arrays
+        Force elements: bearings (kx, ky, cx, cy; node), torques (signed torque, motor slope;
+        node), meshes (the rows of :mod:`gearrotor.mesh.kinematics`).
     par_f, par_i : arrays
-        Gravity; held node (-1: none) and static flag.
+        Gravity; held node (-1: none), static flag, mass solver.
+    beta : dict
+        The stiffness-proportional damping factor (s) of each shaft, by name (0: none).
     """
 
     node_f: np.ndarray
     dof: np.ndarray
+    tilt: np.ndarray
+    bow0: np.ndarray
     seg_f: np.ndarray
     seg_i: np.ndarray
     brg_f: np.ndarray
@@ -62,6 +78,15 @@ class Assembly:
     trq_i: np.ndarray
     par_f: np.ndarray
     par_i: np.ndarray
+    K: sp.csr_matrix
+    C: sp.csr_matrix
+    G: sp.csr_matrix
+    M0: sp.csr_matrix
+    grav: np.ndarray
+    seg_lat_dofs: np.ndarray
+    seg_lat_k: np.ndarray
+    beta: dict
+    packed: dict = field(repr=False)
 
     @property
     def n_nodes(self) -> int:
@@ -69,14 +94,14 @@ class Assembly:
         return self.node_f.shape[0]
 
     @property
-    def is_fe(self) -> bool:
-        """Whether the system has beam finite-element shafts (:mod:`.fe_assembly`)."""
-        return False
-
-    @property
     def n_dof(self) -> int:
         """Number of DOF."""
-        return int(self.dof.max()) + 1
+        return int(self.M0.shape[0])
+
+    @property
+    def has_tilts(self) -> bool:
+        """Whether any node carries the tilts psi_x, psi_y (beam shafts)."""
+        return bool(np.any(self.tilt >= 0))
 
     @property
     def held_dof(self) -> int:
@@ -84,24 +109,12 @@ class Assembly:
         node = int(self.par_i[PI_HELD])
         return -1 if node < 0 else int(self.dof[node, 2])
 
-    def params(self) -> tuple:
-        """The tuple the compiled kernel takes.
-
-        Its last entry is a fresh int array of per-mesh stiffness modes (``MODE_AUTO``), which
-        an integrator that locates the stiffness switches sets while it steps up to one.
-        """
-        return (
-            self.node_f, self.dof, self.seg_f, self.seg_i, self.brg_f, self.brg_i,
-            self.mesh_f, self.mesh_i, self.trq_f, self.trq_i, self.par_f, self.par_i,
-            np.full(self.mesh_i.shape[0], kin.MODE_AUTO, dtype=np.int64),
-        )  # fmt: skip
-
     def healthy(self) -> "Assembly":
         """A copy without bow and eccentricity (MODEL.md section 8)."""
         nf = self.node_f.copy()
         nf[:, NF_E] = 0.0
         nf[:, NF_RHO] = 0.0
-        return replace(self, node_f=nf)
+        return replace(self, node_f=nf, bow0=np.zeros_like(self.bow0))
 
     def static(self, flag: bool = True) -> "Assembly":
         """A copy with the static flag set: mean mesh stiffness and drive contact imposed."""
@@ -109,158 +122,248 @@ class Assembly:
         pi[PI_STATIC] = 1 if flag else 0
         return replace(self, par_i=pi)
 
+    def params(self) -> KernelData:
+        """The named arrays the compiled kernel takes (:class:`~gearrotor.dynamics.kernel.KernelData`).
 
-def _stiffness(system: System, mesh, contact_ratio: float):
-    """(k_single, k_double, contact ratio, table) of a mesh for the kernel.
+        Fresh mutable parts every call: the per-mesh stiffness modes (which an integrator
+        that locates the stiffness switches sets while it steps up to one) and the scratch.
+        """
+        pk = self.packed
+        nd = self.n_dof
+        nf = self.node_f
+        held = int(self.par_i[PI_HELD])
+        bowed = np.nonzero(np.any(self.bow0 != 0.0, axis=1))[0].astype(np.int64)
+        if self.par_i[PI_MASS] == MASS_GENERAL:
+            ecc = np.array([i for i in range(self.n_nodes) if nf[i, NF_E] != 0.0 and i != held], dtype=np.int64)
+        else:
+            ecc = np.zeros(0, dtype=np.int64)
+        cols = self.dof[ecc].reshape(-1)  # x, y, theta of each eccentric node
+        minv = pk["minv"]
+        Z = minv[:, cols].toarray() if cols.size else np.zeros((nd, 0))
+        c = np.ascontiguousarray
+        from ..mesh.kinematics import MODE_AUTO
 
-    A rectangular wave (the default, or ISO 6336 rectangular) gives its two values and its
-    contact ratio, and no table; any other model a table of k(j/N_TAB) (N/m), with its mean as
-    k_single = k_double (unused by the kernel, which interpolates the table).
-    """
-    if mesh.stiffness is None:
-        return mesh.k_single, mesh.k_double, contact_ratio, None
-    levels = mesh.stiffness.rectangular_levels(system.pair_geometry(mesh))
-    if levels is not None:
-        return levels[0], levels[1], levels[2], None
-    table = np.array(system.mesh_stiffness(mesh, kin.N_TAB).k, dtype=float)
-    k_mean = float(np.mean(table))
-    return k_mean, k_mean, contact_ratio, table
+        return KernelData(
+            node_f=c(nf), dof=c(self.dof), tilt=c(self.tilt), bow0=c(self.bow0), bowed=bowed,
+            kp=pk["kp"], kc=pk["kc"], kv=pk["kv"], cv=pk["cv"], gp=pk["gp"], gc=pk["gc"], gv=pk["gv"],
+            row_node=pk["row_node"], grav=c(self.grav), acc_nom=pk["acc_nom"],
+            mp=pk["mp"], mc=pk["mc"], mv=pk["mv"], ecc=ecc,
+            zx=c(Z[:, 0::3]), zy=c(Z[:, 1::3]), zt=c(Z[:, 2::3]), mee=c(Z[cols, :]) if cols.size else np.zeros((0, 0)),
+            brg_f=c(self.brg_f), brg_i=c(self.brg_i), mesh_f=c(self.mesh_f), mesh_i=c(self.mesh_i),
+            trq_f=c(self.trq_f), trq_i=c(self.trq_i), par_f=c(self.par_f), par_i=c(self.par_i),
+            mesh_mode=np.full(self.mesh_i.shape[0], MODE_AUTO, dtype=np.int64),
+            sv=np.zeros((nd, 4)), cap=np.zeros((2 * ecc.size, 2 * ecc.size + 1)),
+        )  # fmt: skip
 
 
-def assemble(system: System) -> Assembly:
-    """Pack ``system`` into an :class:`Assembly` (validates it first).
-
-    A system with any ``fe`` shaft (``Shaft.model``) gives an
-    :class:`~gearrotor.dynamics.fe_assembly.FEAssembly`, with 5 DOF on the nodes of its FE
-    shafts and the kernel :mod:`gearrotor.dynamics.fe_kernel`.
-    """
-    base = _assemble_chain(system)
-    if any(s.model == "fe" for s in system.shafts):
-        from .fe_assembly import assemble_fe
-
-        return assemble_fe(system, base)
-    return base
-
-
-def _assemble_chain(system: System) -> Assembly:
-    """The chain model's :class:`Assembly` of ``system``."""
-    system.validate()
+def _node_rows(system: System) -> tuple[np.ndarray, dict[int, list[Attachment]], np.ndarray]:
+    """Lumped node masses and inertias, speeds, offsets; the rigid bodies on each node; the
+    drive inertias per node."""
     n = system.n_nodes
     node_f = np.zeros((n, N_NF))
-    dof = np.arange(3 * n, dtype=np.int64).reshape(n, 3)
-
-    seg_rows, seg_nodes = [], []
+    attached: dict[int, list[Attachment]] = {}
+    drive_j = np.zeros(n)
     for si, shaft in enumerate(system.shafts):
         first = system.shaft_first_node[si] - 1
         node_f[first : first + shaft.n_nodes, NF_OMEGA] = system.shaft_speeds[si]
         node_f[first : first + shaft.n_nodes, NF_ALPHA] = system.shaft_accelerations[si]
-        mat = shaft.material
+        rho = shaft.material.density
         for j, (l, d, di) in enumerate(zip(shaft.segment_lengths, shaft.outer_diameters, shaft.inner_diameters)):
-            area = math.pi * (d * d - di * di) / 4.0
-            inertia = math.pi * (d**4 - di**4) / 64.0
-            mass = mat.density * area * l
+            mass = rho * math.pi * (d * d - di * di) / 4.0 * l
             jp = mass * (d * d + di * di) / 8.0
-            a, b = first + j, first + j + 1
-            node_f[a, NF_M] += mass / 2
-            node_f[b, NF_M] += mass / 2
-            node_f[a, NF_J] += jp / 2
-            node_f[b, NF_J] += jp / 2
-            k_lat = 12.0 * mat.youngs_modulus * inertia / l**3
-            k_tor = mat.shear_modulus * 2.0 * inertia / l
-            seg_rows.append([k_lat, k_tor, 0.0, 0.0, shaft.damping_coefficient])
-            seg_nodes.append([a, b])
-    for g in system.gears:
-        node_f[g.node - 1, NF_M] += g.mass
-        node_f[g.node - 1, NF_J] += g.polar_inertia
-    for dk in system.disks:
-        node_f[dk.node - 1, NF_M] += dk.mass
-        node_f[dk.node - 1, NF_J] += dk.polar_inertia
-    node_f[system.drive.input_node - 1, NF_J] += system.drive.input_inertia
-    if system.drive.output_node is not None:
-        node_f[system.drive.output_node - 1, NF_J] += system.drive.output_inertia
-    for i in range(n):
-        if node_f[i, NF_M] <= 0 or node_f[i, NF_J] <= 0:
-            raise ConfigError(f"node {i + 1}", "has no mass or no polar inertia: give the shaft a density or add a disk")
-
-    seg_f = np.zeros((len(seg_rows), 4))
-    seg_i = np.array(seg_nodes, dtype=np.int64).reshape(-1, 2)
-    for s, (k_lat, k_tor, _, _, lam) in enumerate(seg_rows):
-        a, b = seg_i[s]
-        m_red = 1.0 / (1.0 / node_f[a, NF_M] + 1.0 / node_f[b, NF_M])
-        j_red = 1.0 / (1.0 / node_f[a, NF_J] + 1.0 / node_f[b, NF_J])
-        seg_f[s] = [k_lat, k_tor, 2 * lam * math.sqrt(k_lat * m_red), 2 * lam * math.sqrt(k_tor * j_red)]
-
-    brg_f = np.array([[b.kx, b.ky, b.cx, b.cy] for b in system.bearings], dtype=float).reshape(-1, 4)
-    brg_i = np.array([b.node - 1 for b in system.bearings], dtype=np.int64)
-
-    rho, psi, e, chi = node_offsets(system)
-    node_f[:, NF_RHO] = rho
-    node_f[:, NF_PSI] = psi
-    node_f[:, NF_E] = e
-    node_f[:, NF_CHI] = chi
-    node_f[:, NF_CPSI] = np.cos(psi)
-    node_f[:, NF_SPSI] = np.sin(psi)
-    node_f[:, NF_CCHI] = np.cos(chi)
-    node_f[:, NF_SCHI] = np.sin(chi)
-
-    mesh_f = np.zeros((len(system.meshes), kin.N_MF))
-    mesh_i = np.zeros((len(system.meshes), kin.N_MI), dtype=np.int64)
-    for k, m in enumerate(system.meshes):
-        geo = system.mesh_geometry(m)
-        ga, gb = system.gear(m.gear_a), system.gear(m.gear_b)
-        m_e = ga.polar_inertia * gb.polar_inertia / (ga.polar_inertia * geo.r_bb**2 + gb.polar_inertia * geo.r_ba**2)
-        k_single, k_double, eps, table = _stiffness(system, m, geo.contact_ratio)
-        # the mean of the wave: static equilibrium and linearisation (MODEL.md section 8)
-        k_mean = (eps - 1.0) * k_double + (2.0 - eps) * k_single if table is None else float(np.mean(table))
-        row = mesh_f[k]
-        row[kin.MF_RBA] = geo.r_ba
-        row[kin.MF_RBB] = geo.r_bb
-        row[kin.MF_L0] = geo.center_distance
-        row[kin.MF_GAMMA0] = m.gamma0
-        row[kin.MF_ALPHA0] = geo.pressure_angle
-        row[kin.MF_B0] = m.backlash
-        row[kin.MF_ZA] = ga.teeth
-        row[kin.MF_EPS] = eps
-        row[kin.MF_KS] = k_single
-        row[kin.MF_KD] = k_double
-        row[kin.MF_CS] = 2 * m.damping_ratio * math.sqrt(k_single * m_e)
-        row[kin.MF_CD] = 2 * m.damping_ratio * math.sqrt(k_double * m_e)
-        if table is not None:
-            row[kin.MF_NTAB] = table.shape[0]
-            row[kin.MF_TAB : kin.MF_TAB + table.shape[0]] = table
-            c0 = kin.MF_TAB + kin.N_TAB
-            row[c0 : c0 + table.shape[0]] = 2 * m.damping_ratio * np.sqrt(table * m_e)
-        row[kin.MF_S0] = m.mesh_phase
-        row[kin.MF_SIGMA] = geo.sigma
-        row[kin.MF_R] = geo.r_ba + geo.r_bb
-        row[kin.MF_INV0] = math.tan(geo.pressure_angle) - geo.pressure_angle
-        row[kin.MF_KMEAN] = k_mean
-        row[kin.MF_CMEAN] = 2 * m.damping_ratio * math.sqrt(k_mean * m_e)
-        row[kin.MF_N0X] = math.cos(m.gamma0 + geo.sigma * (math.pi / 2 - geo.pressure_angle))
-        row[kin.MF_N0Y] = math.sin(m.gamma0 + geo.sigma * (math.pi / 2 - geo.pressure_angle))
-        row[kin.MF_NES] = len(m.static_te)
-        for h, (amp, phase) in enumerate(m.static_te):
-            row[kin.MF_ES + 2 * h] = amp
-            row[kin.MF_ES + 2 * h + 1] = phase
-        if m.static_te_table:
-            s_tab = np.array([p[0] for p in m.static_te_table])
-            e_tab = np.array([p[1] for p in m.static_te_table])
-            grid = np.arange(kin.N_ESTAB) / kin.N_ESTAB
-            row[kin.MF_NESTAB] = kin.N_ESTAB
-            row[kin.MF_ESTAB : kin.MF_ESTAB + kin.N_ESTAB] = np.interp(grid, s_tab, e_tab, period=1.0)
-        mesh_i[k] = [ga.node - 1, gb.node - 1, kin.KINEMATICS_CODE[m.kinematics]]
-
+            for node in (first + j, first + j + 1):
+                node_f[node, NF_M] += mass / 2
+                node_f[node, NF_J] += jp / 2
+    for body in (*system.gears, *system.disks):
+        i_d = getattr(body, "diametral_inertia", None)
+        attached.setdefault(body.node - 1, []).append(
+            Attachment(body.mass, body.polar_inertia, body.polar_inertia / 2 if i_d is None else i_d)
+        )
+        node_f[body.node - 1, NF_M] += body.mass
+        node_f[body.node - 1, NF_J] += body.polar_inertia
     d = system.drive
-    trq = []
-    w_in = system.shaft_speeds[system.shaft_of_node(d.input_node)]
-    slope = d.motor_slope if d.law == "motor" else 0.0
-    trq.append((d.input_node - 1, math.copysign(d.input_torque, w_in), slope))
+    drive_j[d.input_node - 1] += d.input_inertia
     if d.output_node is not None:
-        w_out = system.shaft_speeds[system.shaft_of_node(d.output_node)]
-        trq.append((d.output_node - 1, -math.copysign(system.output_torque, w_out), 0.0))
-    trq_i = np.array([t[0] for t in trq], dtype=np.int64)
-    trq_f = np.array([[t[1], t[2]] for t in trq], dtype=float).reshape(-1, 2)
+        drive_j[d.output_node - 1] += d.output_inertia
+    node_f[:, NF_J] += drive_j
+    for i in range(n):
+        if not (node_f[i, NF_M] > 0 and node_f[i, NF_J] > 0):
+            raise ConfigError(f"node {i + 1}", "has no mass or no polar inertia: give the shaft a density or add a disk")
+    rho, psi, e, chi = node_offsets(system)
+    node_f[:, NF_RHO], node_f[:, NF_PSI], node_f[:, NF_E], node_f[:, NF_CHI] = rho, psi, e, chi
+    node_f[:, NF_CPSI], node_f[:, NF_SPSI] = np.cos(psi), np.sin(psi)
+    node_f[:, NF_CCHI], node_f[:, NF_SCHI] = np.cos(chi), np.sin(chi)
+    return node_f, attached, drive_j
 
-    par_f = np.array([system.gravity])
-    par_i = np.array([d.input_node - 1 if d.law == "speed" else -1, 0], dtype=np.int64)
-    return Assembly(node_f, dof, seg_f, seg_i, brg_f, brg_i, mesh_f, mesh_i, trq_f, trq_i, par_f, par_i)
+
+def _layout(system: System) -> tuple[np.ndarray, np.ndarray]:
+    """Node-major DOF map: x, y, theta of every node, then psi_x, psi_y on beam-shaft nodes."""
+    n = system.n_nodes
+    dof = np.zeros((n, 3), dtype=np.int64)
+    tilt = np.full((n, 2), -1, dtype=np.int64)
+    k = 0
+    for si, shaft in enumerate(system.shafts):
+        first = system.shaft_first_node[si] - 1
+        for i in range(first, first + shaft.n_nodes):
+            dof[i] = [k, k + 1, k + 2]
+            k += 3
+            if shaft.model == "fe":
+                tilt[i] = [k, k + 1]
+                k += 2
+    return dof, tilt
+
+
+def _blocks(system: System, node_f, attached, drive_j, dof, tilt) -> list[ShaftBlock]:
+    blocks = []
+    for si, shaft in enumerate(system.shafts):
+        f0 = system.shaft_first_node[si] - 1
+        sl = slice(f0, f0 + shaft.n_nodes)
+        m, J = node_f[sl, NF_M], node_f[sl, NF_J]
+        if shaft.model == "fe":
+            local = {i - f0: a for i, a in attached.items() if f0 <= i < f0 + shaft.n_nodes}
+            brg = {}
+            for b in system.bearings:
+                j = b.node - 1 - f0
+                if 0 <= j < shaft.n_nodes:
+                    kx, ky = brg.get(j, (0.0, 0.0))
+                    brg[j] = (kx + b.kx, ky + b.ky)
+            blocks.append(beam_block(shaft, dof[sl], tilt[sl], m, J, local, brg, drive_j[sl]))
+        else:
+            blocks.append(chain_block(shaft, dof[sl], m, J))
+    return blocks
+
+
+def _global(blocks: list[ShaftBlock], nd: int, name: str) -> sp.csr_matrix:
+    rows, cols, vals = [], [], []
+    for b in blocks:
+        A = getattr(b, name)
+        r, c = np.nonzero(A)
+        rows.append(b.idx[r])
+        cols.append(b.idx[c])
+        vals.append(A[r, c])
+    m = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nd, nd)).tocsr()
+    m.sum_duplicates()
+    m.sort_indices()
+    return m
+
+
+def _bow(system: System, node_f: np.ndarray) -> np.ndarray:
+    """(n, 4): the bow at shaft angle 0 (displacements on every node, slopes on beam shafts)."""
+    bow0 = np.zeros((system.n_nodes, 4))
+    bow0[:, 0] = node_f[:, NF_RHO] * node_f[:, NF_CPSI]
+    bow0[:, 1] = node_f[:, NF_RHO] * node_f[:, NF_SPSI]
+    for bw in system.bows:
+        si = system.shaft_index(bw.shaft)
+        shaft = system.shafts[si]
+        if shaft.model != "fe":
+            continue
+        f0 = system.shaft_first_node[si] - 1
+        v = bow_dofs(system, bw).reshape(-1, 5)
+        bow0[f0 : f0 + shaft.n_nodes] = v[:, [0, 2, 1, 3]]  # (ux, uy, psix, psiy) of (ux, psix, uy, psiy, theta)
+    return bow0
+
+
+def _csr_arrays(A: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return (np.ascontiguousarray(A.indptr, dtype=np.int64), np.ascontiguousarray(A.indices, dtype=np.int64),
+            np.ascontiguousarray(A.data, dtype=float))  # fmt: skip
+
+
+def constrained_inverse(M0: sp.csr_matrix, held: int = -1) -> sp.csr_matrix:
+    """Inverse of M0 with the DOF ``held`` constrained (its row and column replaced by the
+    identity), block by block over the connected components of M0's pattern (exact zeros
+    between blocks)."""
+    from scipy.sparse.csgraph import connected_components
+
+    M = M0.tolil(copy=True)
+    if held >= 0:
+        M[held, :] = 0.0
+        M[:, held] = 0.0
+        M[held, held] = 1.0
+    M = M.tocsr()
+    n_comp, labels = connected_components(M, directed=False)
+    rows, cols, vals = [], [], []
+    order = np.argsort(labels, kind="stable")
+    bounds = np.searchsorted(labels[order], np.arange(n_comp + 1))
+    for c in range(n_comp):
+        idx = order[bounds[c] : bounds[c + 1]]
+        inv = np.linalg.inv(M[idx][:, idx].toarray())
+        r, cc = np.meshgrid(idx, idx, indexing="ij")
+        rows.append(r.ravel())
+        cols.append(cc.ravel())
+        vals.append(inv.ravel())
+    nd = M.shape[0]
+    out = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nd, nd)).tocsr()
+    out.sort_indices()
+    return out
+
+
+def _pack(K, C, G, M0, dof, tilt, node_f, held: int) -> dict:
+    """The constant kernel arrays: K and C on one CSR pattern, G, the node of each DOF row,
+    the constrained inverse of M0 and M0 times the nominal accelerations."""
+    pattern = (abs(K) + abs(C)).tocsr()
+    pattern.sort_indices()
+    kp, kc, _ = _csr_arrays(pattern)
+    rows = np.repeat(np.arange(K.shape[0]), np.diff(kp))
+    kv = np.ascontiguousarray(np.asarray(K[rows, kc]).ravel(), dtype=float)
+    cv = np.ascontiguousarray(np.asarray(C[rows, kc]).ravel(), dtype=float)
+    gp, gc, gv = _csr_arrays(G)
+    row_node = np.zeros(K.shape[0], dtype=np.int64)
+    for i in range(dof.shape[0]):
+        row_node[dof[i]] = i
+        if tilt[i, 0] >= 0:
+            row_node[tilt[i]] = i
+    minv = constrained_inverse(M0, held)
+    mp, mc, mv = _csr_arrays(minv)
+    a_nom = np.zeros(K.shape[0])
+    a_nom[dof[:, 2]] = node_f[:, NF_ALPHA]
+    return {"kp": kp, "kc": kc, "kv": kv, "cv": cv, "gp": gp, "gc": gc, "gv": gv, "row_node": row_node,
+            "minv": minv, "mp": mp, "mc": mc, "mv": mv, "acc_nom": np.ascontiguousarray(M0 @ a_nom)}  # fmt: skip
+
+
+def assemble(system: System, mass_solver: str = "auto") -> Assembly:
+    """Pack ``system`` into an :class:`Assembly` (validates it first).
+
+    Parameters
+    ----------
+    system : System
+        The model.
+    mass_solver : str
+        ``"auto"`` (closed form per node where M0 is diagonal per node, i.e. every shaft is a
+        ``chain``; the general solver otherwise), ``"nodal"`` or ``"general"`` (any M0; for
+        chain shafts it reproduces the closed form to round-off).
+    """
+    system.validate()
+    node_f, attached, drive_j = _node_rows(system)
+    dof, tilt = _layout(system)
+    nd = int(max(dof.max(), tilt.max())) + 1
+    blocks = _blocks(system, node_f, attached, drive_j, dof, tilt)
+    K, C, G, M0 = (_global(blocks, nd, name) for name in ("K", "C", "G", "M"))
+    ey = np.zeros(nd)
+    ey[dof[:, 1]] = 1.0
+    grav = -system.gravity * (M0 @ ey)
+    grav[dof[:, 2]] = 0.0
+    lumped = all(s.model == "chain" for s in system.shafts)
+    if mass_solver == "auto":
+        mass_solver = "nodal" if lumped else "general"
+    if mass_solver not in MASS_SOLVERS:
+        raise ConfigError("mass_solver", f"unknown mass solver {mass_solver!r}; expected 'auto', 'nodal' or 'general'")
+    if mass_solver == "nodal" and not lumped:
+        raise ConfigError("mass_solver", "'nodal' needs a mass matrix that is diagonal per node (chain shafts only)")
+    rows = force_rows(system)
+    held = int(rows["par_i"][PI_HELD])
+    rows["par_i"][PI_MASS] = MASS_SOLVERS[mass_solver]
+    seg_i = np.array([[system.shaft_first_node[si] - 1 + j, system.shaft_first_node[si] + j]
+                      for si, s in enumerate(system.shafts) for j in range(s.n_nodes - 1)],
+                     dtype=np.int64).reshape(-1, 2)  # fmt: skip
+    packed = _pack(K, C, G, M0, dof, tilt, node_f, -1 if held < 0 else int(dof[held, 2]))
+    return Assembly(
+        node_f=node_f, dof=dof, tilt=tilt, bow0=_bow(system, node_f),
+        seg_f=np.concatenate([b.seg_f for b in blocks]).reshape(-1, 4), seg_i=seg_i,
+        K=K, C=C, G=G, M0=M0, grav=grav,
+        seg_lat_dofs=np.concatenate([b.seg_lat_dofs for b in blocks]).reshape(-1, 8),
+        seg_lat_k=np.concatenate([b.seg_lat_k for b in blocks]).reshape(-1, 8, 8),
+        beta={s.name: b.beta for s, b in zip(system.shafts, blocks)}, packed=packed, **rows,
+    )  # fmt: skip
+
+
+__all__ = ["Assembly", "MASS_SOLVERS", "PF_G", "assemble", "constrained_inverse"]

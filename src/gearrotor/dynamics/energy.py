@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..mesh.kinematics import MO_B, MO_CONTACT, MO_DTE, MO_K
-from .assembly import NF_CHI, NF_E, NF_J, NF_M, NF_OMEGA, NF_PSI, NF_RHO, PF_G, Assembly
+from .assembly import Assembly
+from .kernel import NF_ALPHA, NF_CHI, NF_E, NF_M, NF_OMEGA, PF_G
 from .linear import mesh_outputs
 
 
@@ -35,12 +36,15 @@ def energy(asm: Assembly, t, q, qd) -> tuple[np.ndarray | float, np.ndarray | fl
 
     Notes
     -----
-    T = sum_i 1/2 [m_i |r_dot_i|^2 + J_i phi_dot_i^2], with the mass centre
-    r_i = u_i + e_i e(phi_i + chi_i) and phi_dot_i = omega_i + theta_dot_i.
+    T = 1/2 v^T M0 v + sum_i [m_i e_i phi_dot_i (u_dot_i . e_perp(phi_i + chi_i))
+    + 1/2 m_i e_i^2 phi_dot_i^2], v the velocities with the absolute speeds phi_dot_i on theta
+    (for the chain model this is sum_i 1/2 [m_i |r_dot_i|^2 + J_i phi_dot_i^2] with the mass
+    centre r_i = u_i + e_i e(phi_i + chi_i)).
 
-    U = sum_seg 1/2 [k |w_k - w_j|^2 + k_theta (theta_k - theta_j)^2]
-    + sum_brg 1/2 (k_x x^2 + k_y y^2) + sum_mesh 1/2 k_m (delta -/+ b)^2 (drive / back flank
-    contact only) + sum_i m_i g y_masscentre_i, with w_i = u_i - rho_i e(phi_i + psi_i).
+    U = 1/2 w^T K w + sum_brg 1/2 (k_x x^2 + k_y y^2) + sum_mesh 1/2 k_m (delta -/+ b)^2
+    (drive / back flank contact only) - g_load . q + sum_i m_i g e_i sin(phi_i + chi_i), with
+    w = q - b(phi) the elastic deformation (displacements and, on beam shafts, slopes) and
+    g_load the gravity load.
 
     The work of the applied torques and of a ``speed`` drive law is not included: T + U is
     conserved only with zero torques, a free (``torque``/``motor`` with zero torque) drive,
@@ -56,39 +60,42 @@ def energy(asm: Assembly, t, q, qd) -> tuple[np.ndarray | float, np.ndarray | fl
     ns = q2.shape[0]
     tt = np.broadcast_to(np.asarray(t, dtype=float), (ns,))
 
-    if asm.is_fe:
-        raise NotImplementedError("energy() covers the chain shaft model only; the system has fe shafts")
     nf = asm.node_f
-    m, J, e, chi = nf[:, NF_M], nf[:, NF_J], nf[:, NF_E], nf[:, NF_CHI]
-    rho, psi, om = nf[:, NF_RHO], nf[:, NF_PSI], nf[:, NF_OMEGA]
+    m, e, chi = nf[:, NF_M], nf[:, NF_E], nf[:, NF_CHI]
+    om, alpha = nf[:, NF_OMEGA], nf[:, NF_ALPHA]
     ix, iy, it = asm.dof[:, 0], asm.dof[:, 1], asm.dof[:, 2]
-    x, y, th = q2[:, ix], q2[:, iy], q2[:, it]
-    xd, yd, thd = qd2[:, ix], qd2[:, iy], qd2[:, it]
-
-    phi = om[None, :] * tt[:, None] + th
-    phid = om[None, :] + thd
-    # kinetic energy of the mass centres and of the rotation
+    phi = om[None, :] * tt[:, None] + 0.5 * alpha[None, :] * tt[:, None] ** 2 + q2[:, it]
+    phid = om[None, :] + alpha[None, :] * tt[:, None] + qd2[:, it]
+    # kinetic energy: 1/2 v^T M0 v with the absolute speeds on theta, plus the eccentric masses
+    v = qd2.copy()
+    v[:, it] = phid
+    M0 = asm.M0
+    T = 0.5 * np.einsum("si,si->s", v, (M0 @ v.T).T)
     a = phi + chi[None, :]
-    rdx = xd - e * phid * np.sin(a)
-    rdy = yd + e * phid * np.cos(a)
-    T = 0.5 * np.sum(m * (rdx**2 + rdy**2) + J * phid**2, axis=1)
+    xd, yd = qd2[:, ix], qd2[:, iy]
+    T = T + np.sum(m * e * phid * (-xd * np.sin(a) + yd * np.cos(a)) + 0.5 * m * e**2 * phid**2, axis=1)
 
-    # shaft segments act on the elastic centreline w = u - bow
-    ab = phi + psi[None, :]
-    wx = x - rho * np.cos(ab)
-    wy = y - rho * np.sin(ab)
-    j, k = asm.seg_i[:, 0], asm.seg_i[:, 1]
-    kl, kt = asm.seg_f[:, 0], asm.seg_f[:, 1]
-    lateral = kl * ((wx[:, k] - wx[:, j]) ** 2 + (wy[:, k] - wy[:, j]) ** 2)
-    U = 0.5 * np.sum(lateral + kt * (th[:, k] - th[:, j]) ** 2, axis=1)
+    # the shaft acts on the elastic deformation w = q - b(phi) (displacements and slopes)
+    w = q2.copy()
+    c, s = np.cos(phi), np.sin(phi)
+    b0 = asm.bow0
+    for p, cols in ((0, asm.dof[:, :2]), (1, asm.tilt)):
+        on = cols[:, 0] >= 0
+        bx = c[:, on] * b0[on, 2 * p] - s[:, on] * b0[on, 2 * p + 1]
+        by = s[:, on] * b0[on, 2 * p] + c[:, on] * b0[on, 2 * p + 1]
+        w[:, cols[on, 0]] -= bx
+        w[:, cols[on, 1]] -= by
+    U = 0.5 * np.einsum("si,si->s", w, (asm.K @ w.T).T)
     # bearings act on the geometric centre u
+    x, y = q2[:, ix], q2[:, iy]
     if asm.brg_i.shape[0]:
         bi = asm.brg_i
         U = U + 0.5 * np.sum(asm.brg_f[:, 0] * x[:, bi] ** 2 + asm.brg_f[:, 1] * y[:, bi] ** 2, axis=1)
-    # gravity on the mass centres
+    # gravity: the load on the DOF (consistent on beam shafts) and on the mass offsets
+    U = U - q2 @ asm.grav
     g = float(asm.par_f[PF_G])
     if g != 0.0:
-        U = U + g * np.sum(m * (y + e * np.sin(a)), axis=1)
+        U = U + g * np.sum(m * e * np.sin(a), axis=1)
     # mesh springs, through the compiled kinematics
     if asm.mesh_i.shape[0]:
         Um = np.zeros(ns)

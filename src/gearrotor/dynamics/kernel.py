@@ -1,45 +1,126 @@
-"""The compiled right-hand side: generalized forces and the closed-form mass inverse.
+"""The compiled right-hand side: one kernel for every shaft model.
 
-MODEL.md sections 4, 6 and 7. ``P`` is :meth:`Assembly.params`; ``W`` a work array of shape
-(n_nodes, 8) and ``f`` one of length n_dof, both owned by the caller, so that the kernel
-allocates nothing.
+``P`` is a :class:`KernelData` (named arrays, :meth:`gearrotor.dynamics.assembly.Assembly.params`);
+``W`` a work array of shape (n_nodes, :data:`N_WORK`) and ``f`` one of length n_dof, both owned
+by the caller, so that the kernel allocates nothing.
+
+Generalized forces (MODEL.md sections 4 to 6, docs/model.md)::
+
+    f = g - K (q - b(phi)) - C (qd - b_dot) - phi_dot G qd + bearings + torques + meshes,
+
+with g the gravity load, b the bow (displacements and, on beam shafts, slopes) turned by each
+node's actual angle phi_i, phi_dot_i the node's actual speed on the rows of its DOF; the bow
+also puts the torques F_x b_y - F_y b_x (summed over the displacement and slope pairs) on
+theta_i (-dU/dtheta, -dR/dtheta_dot), and gravity -m_i g e_i cos(phi_i + chi_i) on an
+eccentric node.
+
+Accelerations: the mass matrix is the constant healthy M0 plus, at each eccentric node, the
+exact couplings of MODEL.md section 7 (m e on x-theta and y-theta, m e^2 on theta). Where M0 is
+diagonal per node (the chain model) each node's 3x3 system is solved in closed form; otherwise
+(beam shafts) with the constant inverse of M0 (sparse, block by block) and the
+Sherman-Morrison-Woodbury identity over the rank-2 couplings of the eccentric nodes, a dense
+system of twice their number.
+
+The integrators see the meshes only through :func:`next_switch_time`, :func:`hold_stiffness`
+and :func:`release_stiffness`.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from ..mesh.kinematics import MI_NODE_A, MI_NODE_B, MF_RBA, MF_RBB, MF_SIGMA, MO_F, MO_NX, MO_NY, N_MO, mesh_eval
+from ..mesh.kinematics import (
+    MF_RBA, MF_RBB, MF_SIGMA, MI_NODE_A, MI_NODE_B, MODE_AUTO, MO_F, MO_NX, MO_NY, N_MO, mesh_eval, mode_ahead,
+    next_switch,
+)  # fmt: skip
 
-# work columns
-_WX, _WY, _WDX, _WDY, _FLX, _FLY, _CB, _SB, _CE, _SE = range(10)
-N_WORK = 10
+# node float columns (see gearrotor.dynamics.assembly; alpha is the nominal angular
+# acceleration of a speed ramp)
+NF_M, NF_J, NF_E, NF_CHI, NF_RHO, NF_PSI, NF_OMEGA, NF_CPSI, NF_SPSI, NF_CCHI, NF_SCHI, NF_ALPHA = range(12)
+N_NF = 12
+# global parameters: gravity; held node (-1: none), static flag, mass solver
+PF_G = 0
+PI_HELD, PI_STATIC, PI_MASS = 0, 1, 2
+#: Mass solvers (``par_i[PI_MASS]``): per node in closed form, or general (inverse of M0 + Woodbury).
+MASS_NODAL, MASS_GENERAL = 0, 1
+
+# work columns: actual speed, cos/sin of the actual angle, cos/sin of the eccentricity angle
+_PHID, _C, _S, _CE, _SE = range(5)
+N_WORK = 5
+
+
+class KernelData(NamedTuple):
+    """Everything the kernel reads, by name (SI). Built by ``Assembly.params()``.
+
+    Node rows ``node_f`` (columns ``NF_*``), the DOF map ``dof`` (x, y, theta) and ``tilt``
+    (psi_x, psi_y; -1 where the shaft model has none), the bow ``bow0`` (bx, by, bpsix, bpsiy
+    at shaft angle 0) and the ``bowed`` nodes; the shaft matrices in CSR form (K and C on one
+    pattern ``kp, kc`` with values ``kv, cv``; G as ``gp, gc, gv``), ``row_node`` the node of
+    each DOF, ``grav`` the gravity load, ``acc_nom`` = M0 times the nominal accelerations;
+    the inverse of the constrained M0 in CSR (``mp, mc, mv``) and, for the eccentric nodes
+    ``ecc``, its columns ``zx, zy, zt`` and the block ``mee`` at their DOF; the force elements
+    (bearings ``brg_*``, torques ``trq_*``, meshes ``mesh_*``); ``par_f``, ``par_i``; and the
+    mutable per-mesh stiffness modes ``mesh_mode`` and scratch arrays ``sv``, ``cap``.
+    """
+
+    node_f: np.ndarray
+    dof: np.ndarray
+    tilt: np.ndarray
+    bow0: np.ndarray
+    bowed: np.ndarray
+    kp: np.ndarray
+    kc: np.ndarray
+    kv: np.ndarray
+    cv: np.ndarray
+    gp: np.ndarray
+    gc: np.ndarray
+    gv: np.ndarray
+    row_node: np.ndarray
+    grav: np.ndarray
+    acc_nom: np.ndarray
+    mp: np.ndarray
+    mc: np.ndarray
+    mv: np.ndarray
+    ecc: np.ndarray
+    zx: np.ndarray
+    zy: np.ndarray
+    zt: np.ndarray
+    mee: np.ndarray
+    brg_f: np.ndarray
+    brg_i: np.ndarray
+    mesh_f: np.ndarray
+    mesh_i: np.ndarray
+    trq_f: np.ndarray
+    trq_i: np.ndarray
+    par_f: np.ndarray
+    par_i: np.ndarray
+    mesh_mode: np.ndarray
+    sv: np.ndarray
+    cap: np.ndarray
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def support_and_mesh_forces(t, q, qd, P, f, mo):
-    """Add the bearing, torque and mesh forces to ``f``: the part of the generalized forces
-    that reads only the x, y, theta DOF of the nodes, whatever the shaft model (the beam
-    kernel's parameter tuple starts with the same 13 entries)."""
-    node_f, dof, _, _, brg_f, brg_i, mesh_f, mesh_i, trq_f, trq_i, _, par_i, mesh_mode = P[:13]
-    # bearings
-    for b in range(brg_i.shape[0]):
-        i = brg_i[b]
+    """Add the bearing, torque and mesh forces to ``f`` (they read x, y, theta of the nodes only)."""
+    dof = P.dof
+    for b in range(P.brg_i.shape[0]):
+        i = P.brg_i[b]
         ix = dof[i, 0]
         iy = dof[i, 1]
-        f[ix] -= brg_f[b, 0] * q[ix] + brg_f[b, 2] * qd[ix]
-        f[iy] -= brg_f[b, 1] * q[iy] + brg_f[b, 3] * qd[iy]
-    # torques
-    for k in range(trq_i.shape[0]):
-        it = dof[trq_i[k], 2]
-        f[it] += trq_f[k, 0] - trq_f[k, 1] * qd[it]
-    # meshes
-    static_mode = par_i[1]
+        f[ix] -= P.brg_f[b, 0] * q[ix] + P.brg_f[b, 2] * qd[ix]
+        f[iy] -= P.brg_f[b, 1] * q[iy] + P.brg_f[b, 3] * qd[iy]
+    for k in range(P.trq_i.shape[0]):
+        it = dof[P.trq_i[k], 2]
+        f[it] += P.trq_f[k, 0] - P.trq_f[k, 1] * qd[it]
+    static_mode = P.par_i[PI_STATIC]
+    mesh_f = P.mesh_f
+    mesh_i = P.mesh_i
     for k in range(mesh_i.shape[0]):
-        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f, dof, static_mode, mesh_mode[k], mo[k])
+        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, P.node_f, dof, static_mode, P.mesh_mode[k], mo[k])
         F = mo[k, MO_F]
         if F != 0.0:
             na = mesh_i[k, MI_NODE_A]
@@ -56,20 +137,37 @@ def support_and_mesh_forces(t, q, qd, P, f, mo):
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def _bow_pair(P, i, p, c, sn):
+    """DOF pair and bow of node ``i`` turned by the angle (cos c, sin sn): part ``p`` = 0 is the
+    displacement (x, y), 1 the slope (psi_x, psi_y)."""
+    if p == 0:
+        ix = P.dof[i, 0]
+        iy = P.dof[i, 1]
+    else:
+        ix = P.tilt[i, 0]
+        iy = P.tilt[i, 1]
+    bx0 = P.bow0[i, 2 * p]
+    by0 = P.bow0[i, 2 * p + 1]
+    return ix, iy, c * bx0 - sn * by0, sn * bx0 + c * by0
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def forces(t, q, qd, P, W, f, mo):
     """Generalized forces on every DOF (N, N m), without the inertial (centrifugal) terms.
 
-    Elastic and damping forces of the segments acting on the elastic deformation w = u - bow,
-    bearings, gravity on the mass centres, torques and the mesh forces. ``mo`` is a
-    (n_meshes, N_MO) array that receives the mesh outputs; ``W`` keeps, per node, the
-    deformation, the shaft force and the cos/sin of the bow and eccentricity angles, which
-    :func:`accelerations` reuses (one sin/cos pair per shaft and evaluation).
+    ``mo`` is an (n_meshes, N_MO) array that receives the mesh outputs; ``W`` keeps, per node,
+    the actual speed and the cos/sin of the actual and eccentricity angles, which
+    :func:`accelerations` reuses.
     """
-    node_f, dof, seg_f, seg_i, brg_f, brg_i, mesh_f, mesh_i, trq_f, trq_i, par_f, par_i, mesh_mode = P
+    node_f = P.node_f
+    dof = P.dof
+    sv = P.sv
     n = node_f.shape[0]
-    for i in range(f.shape[0]):
-        f[i] = 0.0
-    # elastic centreline w_i = u_i - rho_i e(phi_i + psi_i) and its rate; angles of the offsets.
+    nd = f.shape[0]
+    for r in range(nd):
+        f[r] = P.grav[r]
+        sv[r, 0] = q[r]
+        sv[r, 1] = qd[r]
     # cos/sin of phi_i are carried from node to node: along a shaft phi_i - phi_(i-1) is the
     # twist of one segment (well below 0.01 rad), so the rotation by it is a short Taylor
     # series exact to round-off; a fresh sin/cos is taken whenever the step is larger.
@@ -77,18 +175,8 @@ def forces(t, q, qd, P, W, f, mo):
     sn = 0.0
     phi_prev = math.inf
     for i in range(n):
-        ix = dof[i, 0]
-        iy = dof[i, 1]
         it = dof[i, 2]
-        rho = node_f[i, 4]
-        e = node_f[i, 2]
-        W[i, _FLX] = 0.0
-        W[i, _FLY] = 0.0
-        W[i, _WX] = q[ix]
-        W[i, _WY] = q[iy]
-        W[i, _WDX] = qd[ix]
-        W[i, _WDY] = qd[iy]
-        phi = node_f[i, 6] * t + 0.5 * node_f[i, 11] * t * t + q[it]
+        phi = node_f[i, NF_OMEGA] * t + 0.5 * node_f[i, NF_ALPHA] * t * t + q[it]
         x = phi - phi_prev
         if abs(x) < 0.01:
             x2 = x * x
@@ -99,78 +187,72 @@ def forces(t, q, qd, P, W, f, mo):
             c = math.cos(phi)
             sn = math.sin(phi)
         phi_prev = phi
-        if rho != 0.0:
-            phid = node_f[i, 6] + node_f[i, 11] * t + qd[it]
-            ca = c * node_f[i, 7] - sn * node_f[i, 8]
-            sa = sn * node_f[i, 7] + c * node_f[i, 8]
-            W[i, _CB] = ca
-            W[i, _SB] = sa
-            W[i, _WX] -= rho * ca
-            W[i, _WY] -= rho * sa
-            W[i, _WDX] += rho * phid * sa
-            W[i, _WDY] -= rho * phid * ca
-        if e != 0.0:
-            W[i, _CE] = c * node_f[i, 9] - sn * node_f[i, 10]
-            W[i, _SE] = sn * node_f[i, 9] + c * node_f[i, 10]
-    # shaft segments
-    for s in range(seg_i.shape[0]):
-        j = seg_i[s, 0]
-        k = seg_i[s, 1]
-        kl = seg_f[s, 0]
-        cl = seg_f[s, 2]
-        fx = kl * (W[k, _WX] - W[j, _WX]) + cl * (W[k, _WDX] - W[j, _WDX])
-        fy = kl * (W[k, _WY] - W[j, _WY]) + cl * (W[k, _WDY] - W[j, _WDY])
-        W[k, _FLX] -= fx
-        W[k, _FLY] -= fy
-        W[j, _FLX] += fx
-        W[j, _FLY] += fy
-        tj = dof[j, 2]
-        tk = dof[k, 2]
-        tq = seg_f[s, 1] * (q[tk] - q[tj]) + seg_f[s, 3] * (qd[tk] - qd[tj])
-        f[tk] -= tq
-        f[tj] += tq
-    g = par_f[0]
-    for i in range(n):
-        ix = dof[i, 0]
-        iy = dof[i, 1]
+        W[i, _PHID] = node_f[i, NF_OMEGA] + node_f[i, NF_ALPHA] * t + qd[it]
+        W[i, _C] = c
+        W[i, _S] = sn
+        if node_f[i, NF_E] != 0.0:
+            W[i, _CE] = c * node_f[i, NF_CCHI] - sn * node_f[i, NF_SCHI]
+            W[i, _SE] = sn * node_f[i, NF_CCHI] + c * node_f[i, NF_SCHI]
+    # the shaft acts on the elastic deformation q - b(phi) and its rate
+    for a in range(P.bowed.shape[0]):
+        i = P.bowed[a]
+        phid = W[i, _PHID]
+        for p in range(2):
+            ix, iy, bx, by = _bow_pair(P, i, p, W[i, _C], W[i, _S])
+            if ix >= 0:
+                sv[ix, 0] -= bx
+                sv[iy, 0] -= by
+                sv[ix, 1] += phid * by
+                sv[iy, 1] -= phid * bx
+    kp, kc, kv, cv = P.kp, P.kc, P.kv, P.cv
+    gp, gc, gv = P.gp, P.gc, P.gv
+    for r in range(nd):
+        acc = 0.0
+        for k in range(kp[r], kp[r + 1]):
+            col = kc[k]
+            acc -= kv[k] * sv[col, 0] + cv[k] * sv[col, 1]
+        sv[r, 2] = acc
+        if gp[r + 1] > gp[r]:  # gyroscopic moments at the node's actual speed
+            gy = 0.0
+            for k in range(gp[r], gp[r + 1]):
+                gy += gv[k] * qd[gc[k]]
+            acc -= W[P.row_node[r], _PHID] * gy
+        f[r] += acc
+    # the bow turns with theta: -dU/dtheta and -dR/dtheta_dot
+    for a in range(P.bowed.shape[0]):
+        i = P.bowed[a]
         it = dof[i, 2]
-        flx = W[i, _FLX]
-        fly = W[i, _FLY]
-        f[ix] += flx
-        f[iy] += fly
-        rho = node_f[i, 4]
-        if rho != 0.0:  # the bow turns with theta: -dU/dtheta and -dR/dtheta_dot
-            f[it] += rho * (flx * W[i, _SB] - fly * W[i, _CB])
-        m = node_f[i, 0]
-        f[iy] -= m * g
-        e = node_f[i, 2]
-        if e != 0.0:
-            f[it] -= m * g * e * W[i, _CE]
+        for p in range(2):
+            ix, iy, bx, by = _bow_pair(P, i, p, W[i, _C], W[i, _S])
+            if ix >= 0:
+                f[it] += sv[ix, 2] * by - sv[iy, 2] * bx
+    g = P.par_f[PF_G]
+    if g != 0.0:
+        for i in range(n):
+            e = node_f[i, NF_E]
+            if e != 0.0:
+                f[dof[i, 2]] -= node_f[i, NF_M] * g * e * W[i, _CE]
     support_and_mesh_forces(t, q, qd, P, f, mo)
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
-def accelerations(t, qd, f, P, W, acc):
-    """Solve the per-node 3x3 mass matrices in closed form (MODEL.md section 7).
-
-    Uses the eccentricity angles that :func:`forces` left in ``W`` for the same state. With a
-    nominal angular acceleration alpha (a speed ramp) phi'' = alpha + theta'', which moves
-    (J + m e^2) alpha to the right-hand side of the rotation and m e alpha (sin a, -cos a) to
-    the lateral ones.
-    """
-    node_f, dof = P[0], P[1]
-    held = P[11][0]
-    n = node_f.shape[0]
-    for i in range(n):
+def _nodal_accelerations(t, qd, f, P, W, acc):
+    """Per-node 3x3 mass matrices in closed form (MODEL.md section 7). With a nominal angular
+    acceleration alpha (a speed ramp) phi'' = alpha + theta'', which moves (J + m e^2) alpha to
+    the right-hand side of the rotation and m e alpha (sin a, -cos a) to the lateral ones."""
+    node_f = P.node_f
+    dof = P.dof
+    held = P.par_i[PI_HELD]
+    for i in range(node_f.shape[0]):
         ix = dof[i, 0]
         iy = dof[i, 1]
         it = dof[i, 2]
-        m = node_f[i, 0]
-        J = node_f[i, 1]
-        e = node_f[i, 2]
-        alpha = node_f[i, 11]
+        m = node_f[i, NF_M]
+        J = node_f[i, NF_J]
+        e = node_f[i, NF_E]
+        alpha = node_f[i, NF_ALPHA]
         if e != 0.0:
-            phid = node_f[i, 6] + alpha * t + qd[it]
+            phid = W[i, _PHID]
             ca = W[i, _CE]
             sa = W[i, _SE]
             mew2 = m * e * phid * phid
@@ -185,6 +267,114 @@ def accelerations(t, qd, f, P, W, acc):
             acc[ix] = f[ix] / m
             acc[iy] = f[iy] / m
             acc[it] = 0.0 if i == held else f[it] / J - alpha
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def _general_accelerations(t, qd, f, P, W, acc):
+    """(M0 + eccentric couplings) qdd = f - M a_nominal + centrifugal terms, by Woodbury.
+
+    M = M0 + E D E^T with, per eccentric node a, the columns e_theta and
+    u = m e (-sin, cos) on (x, y) and D = [[diag(m e^2), I], [I, 0]]; then
+    qdd = g - Z (D^-1 + E^T Z)^-1 E^T g with g = M0^-1 f' and Z = M0^-1 E (the constant
+    columns ``zx, zy, zt`` combined with the current angles). The held DOF is constrained
+    in M0^-1 and left out of E.
+    """
+    node_f = P.node_f
+    dof = P.dof
+    sv = P.sv
+    nd = f.shape[0]
+    for r in range(nd):
+        sv[r, 3] = f[r] - P.acc_nom[r]
+    ne = P.ecc.shape[0]
+    for a in range(ne):
+        i = P.ecc[a]
+        m = node_f[i, NF_M]
+        e = node_f[i, NF_E]
+        alpha = node_f[i, NF_ALPHA]
+        phid = W[i, _PHID]
+        ca = W[i, _CE]
+        sa = W[i, _SE]
+        mew2 = m * e * phid * phid
+        sv[dof[i, 0], 3] += mew2 * ca + m * e * alpha * sa
+        sv[dof[i, 1], 3] += mew2 * sa - m * e * alpha * ca
+        sv[dof[i, 2], 3] -= m * e * e * alpha
+    held = P.par_i[PI_HELD]
+    if held >= 0:
+        sv[dof[held, 2], 3] = 0.0
+    mp, mc, mv = P.mp, P.mc, P.mv
+    for r in range(nd):
+        s = 0.0
+        for k in range(mp[r], mp[r + 1]):
+            s += mv[k] * sv[mc[k], 3]
+        acc[r] = s
+    if ne > 0:
+        cap = P.cap
+        mee = P.mee
+        n2 = 2 * ne
+        for a in range(ne):
+            i = P.ecc[a]
+            mea = node_f[i, NF_M] * node_f[i, NF_E]
+            sa = W[i, _SE]
+            ca = W[i, _CE]
+            for b in range(ne):
+                j = P.ecc[b]
+                meb = node_f[j, NF_M] * node_f[j, NF_E]
+                sb = W[j, _SE]
+                cb = W[j, _CE]
+                cap[a, b] = mee[3 * a + 2, 3 * b + 2]
+                tu = meb * (-sb * mee[3 * a + 2, 3 * b] + cb * mee[3 * a + 2, 3 * b + 1])
+                if a == b:
+                    tu += 1.0
+                cap[a, ne + b] = tu
+                cap[ne + b, a] = tu
+                uu = mea * meb * (sa * sb * mee[3 * a, 3 * b] - sa * cb * mee[3 * a, 3 * b + 1]
+                                  - ca * sb * mee[3 * a + 1, 3 * b] + ca * cb * mee[3 * a + 1, 3 * b + 1])  # fmt: skip
+                if a == b:
+                    uu -= mea * node_f[i, NF_E]
+                cap[ne + a, ne + b] = uu
+            cap[a, n2] = acc[dof[i, 2]]
+            cap[ne + a, n2] = mea * (-sa * acc[dof[i, 0]] + ca * acc[dof[i, 1]])
+        # Gaussian elimination with partial pivoting (the capacitance matrix is indefinite)
+        for a in range(n2):
+            p = a
+            big = abs(cap[a, a])
+            for r in range(a + 1, n2):
+                if abs(cap[r, a]) > big:
+                    big = abs(cap[r, a])
+                    p = r
+            if p != a:
+                for c in range(a, n2 + 1):
+                    tmp = cap[a, c]
+                    cap[a, c] = cap[p, c]
+                    cap[p, c] = tmp
+            piv = cap[a, a]
+            for r in range(a + 1, n2):
+                fac = cap[r, a] / piv
+                if fac != 0.0:
+                    for c in range(a, n2 + 1):
+                        cap[r, c] -= fac * cap[a, c]
+        for a in range(n2 - 1, -1, -1):
+            s = cap[a, n2]
+            for c in range(a + 1, n2):
+                s -= cap[a, c] * cap[c, n2]
+            cap[a, n2] = s / cap[a, a]
+        for a in range(ne):
+            i = P.ecc[a]
+            wt = cap[a, n2]
+            wu = cap[ne + a, n2] * node_f[i, NF_M] * node_f[i, NF_E]
+            cx = -wu * W[i, _SE]
+            cy = wu * W[i, _CE]
+            for r in range(nd):
+                acc[r] -= wt * P.zt[r, a] + cx * P.zx[r, a] + cy * P.zy[r, a]
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def accelerations(t, qd, f, P, W, acc):
+    """Accelerations from the forces ``f`` of :func:`forces` at the same state (module docstring)."""
+    if P.par_i[PI_MASS] == MASS_NODAL:
+        _nodal_accelerations(t, qd, f, P, W, acc)
+    else:
+        _general_accelerations(t, qd, f, P, W, acc)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -208,15 +398,14 @@ def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
     if with_velocity:
         for i in range(nd):
             out_qd[k, i] = y[nd + i]
-    for m in range(P[7].shape[0]):
+    for m in range(P.mesh_i.shape[0]):
         for j in range(out_mesh.shape[2]):
             out_mesh[k, m, j] = mo[m, j]
-    brg_f, brg_i, dof = P[4], P[5], P[1]
-    for b in range(brg_i.shape[0]):
-        ix = dof[brg_i[b], 0]
-        iy = dof[brg_i[b], 1]
-        out_brg[k, b, 0] = brg_f[b, 0] * y[ix] + brg_f[b, 2] * y[nd + ix]
-        out_brg[k, b, 1] = brg_f[b, 1] * y[iy] + brg_f[b, 3] * y[nd + iy]
+    for b in range(P.brg_i.shape[0]):
+        ix = P.dof[P.brg_i[b], 0]
+        iy = P.dof[P.brg_i[b], 1]
+        out_brg[k, b, 0] = P.brg_f[b, 0] * y[ix] + P.brg_f[b, 2] * y[nd + ix]
+        out_brg[k, b, 1] = P.brg_f[b, 1] * y[iy] + P.brg_f[b, 3] * y[nd + iy]
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -225,6 +414,56 @@ def record(t, y, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity
     nd = y.shape[0] // 2
     forces(t, y[:nd], y[nd:], P, W, f, mo)
     record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity)
+
+
+# ---------------------------------------------------------------------- what the solvers see of the meshes
+@njit(cache=True, error_model="numpy", nogil=True)
+def next_switch_time(t, y, P):
+    """Earliest predicted stiffness switch of any mesh after ``t`` (s); +inf if none."""
+    nd = y.shape[0] // 2
+    ts = math.inf
+    for m in range(P.mesh_i.shape[0]):
+        tm = next_switch(P.mesh_f[m], P.mesh_i[m], t, y[:nd], y[nd:], P.node_f, P.dof)
+        if tm < ts:
+            ts = tm
+    return ts
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def hold_stiffness(t, y, P, h, used):
+    """Hold each mesh's stiffness at its predicted value over [t, t + h].
+
+    ``used`` (int array, one per mesh) holds the modes of the previous step; returns True if
+    any mode changed (and updates ``used``).
+    """
+    nd = y.shape[0] // 2
+    changed = False
+    for m in range(P.mesh_i.shape[0]):
+        mode = mode_ahead(P.mesh_f[m], P.mesh_i[m], t, y[:nd], y[nd:], P.node_f, P.dof, 0.5 * h)
+        P.mesh_mode[m] = mode
+        if used[m] != mode:
+            changed = True
+            used[m] = mode
+    return changed
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def release_stiffness(P):
+    """Let the mesh position decide the stiffness again."""
+    for m in range(P.mesh_i.shape[0]):
+        P.mesh_mode[m] = MODE_AUTO
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def state_ok(y, P, limit):
+    """False if any DOF is not finite or a translation exceeds ``limit`` (m)."""
+    for i in range(y.shape[0]):
+        if not np.isfinite(y[i]):
+            return False
+    for i in range(P.dof.shape[0]):
+        if abs(y[P.dof[i, 0]]) > limit or abs(y[P.dof[i, 1]]) > limit:
+            return False
+    return True
 
 
 def work_arrays(n_nodes: int, n_dof: int, n_meshes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -14,30 +14,31 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..mesh.kinematics import MF_NES
-from .assembly import NF_J, NF_M, Assembly
+from .assembly import Assembly
 from .kernel import forces, work_arrays
+
+
+def force_function(asm: Assembly):
+    """A function (t, q, qd) -> generalized forces (N, N m) of ``asm``, its kernel data built once."""
+    P = asm.params()
+    W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
+
+    def evaluate(t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        forces(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), P, W, f, mo)
+        return f.copy()
+
+    return evaluate
 
 
 def generalized_forces(asm: Assembly, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     """Generalized forces (N, N m) on every DOF at time ``t`` (s) and state (q, qd)."""
-    W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
-    _forces(asm)(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
-    return f
-
-
-def _forces(asm: Assembly):
-    """The compiled force function of the assembly's shaft model."""
-    if asm.is_fe:
-        from .fe_kernel import forces as fe_forces
-
-        return fe_forces
-    return forces
+    return force_function(asm)(t, q, qd)
 
 
 def mesh_outputs(asm: Assembly, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     """Mesh quantities (rows of :mod:`gearrotor.mesh.kinematics` ``MO_*``) at a state."""
     W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
-    _forces(asm)(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
+    forces(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
     return mo[: asm.mesh_i.shape[0]].copy()
 
 
@@ -51,6 +52,7 @@ def jacobian(asm: Assembly, q: np.ndarray, qd: np.ndarray, wrt: str = "q", t: fl
     """d f / d q (``wrt="q"``) or d f / d qd (``"qd"``) by central differences."""
     n = asm.n_dof
     h = _steps(asm) if wrt == "q" else np.full(n, 1e-6)
+    force = force_function(asm)
     J = np.empty((n, n))
     for j in range(n):
         qp, qm = q.copy(), q.copy()
@@ -61,7 +63,7 @@ def jacobian(asm: Assembly, q: np.ndarray, qd: np.ndarray, wrt: str = "q", t: fl
         else:
             vp[j] += h[j]
             vm[j] -= h[j]
-        J[:, j] = (generalized_forces(asm, t, qp, vp) - generalized_forces(asm, t, qm, vm)) / (2 * h[j])
+        J[:, j] = (force(t, qp, vp) - force(t, qm, vm)) / (2 * h[j])
     return J
 
 
@@ -77,8 +79,9 @@ def static_equilibrium(asm: Assembly, tol: float = 1e-11, max_iter: int = 30) ->
     free = np.array([i for i in range(n) if i != fixed])
     q = np.zeros(n)
     qd = np.zeros(n)
+    force = force_function(a)
     for _ in range(max_iter):
-        f = generalized_forces(a, 0.0, q, qd)
+        f = force(0.0, q, qd)
         K = jacobian(a, q, qd)
         dq = np.linalg.solve(K[np.ix_(free, free)], -f[free])
         q[free] += dq
@@ -95,19 +98,12 @@ def _input_node(asm: Assembly) -> int:
 
 
 def mass_matrix(asm: Assembly) -> np.ndarray:
-    """Mass matrix of the healthy system (diag m, m, J per node) (kg, kg m^2).
+    """Mass matrix M0 of the healthy system (kg, kg m, kg m^2 by DOF), dense.
 
-    With FE shafts, the constant M0 of :mod:`.fe_assembly` (consistent on the FE shafts).
+    Diagonal m, m, J per node on chain shafts; consistent on beam shafts
+    (:mod:`gearrotor.dynamics.shafts`).
     """
-    if asm.is_fe:
-        return asm.M0.copy()
-    n = asm.n_dof
-    M = np.zeros((n, n))
-    for i in range(asm.n_nodes):
-        for c, col in ((0, NF_M), (1, NF_M), (2, NF_J)):
-            d = asm.dof[i, c]
-            M[d, d] = asm.node_f[i, col]
-    return M
+    return asm.M0.toarray()
 
 
 def linearise(asm: Assembly, q0: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -162,12 +158,7 @@ def largest_rate(asm: Assembly, q0: np.ndarray | None = None) -> float:
     n = len(keep)
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
-    if asm.is_fe:
-        Mk = M[np.ix_(keep, keep)]
-        A[n:, :n] = -np.linalg.solve(Mk, K[np.ix_(keep, keep)])
-        A[n:, n:] = -np.linalg.solve(Mk, C[np.ix_(keep, keep)])
-    else:
-        Minv = 1.0 / np.diag(M)[keep]
-        A[n:, :n] = -Minv[:, None] * K[np.ix_(keep, keep)]
-        A[n:, n:] = -Minv[:, None] * C[np.ix_(keep, keep)]
+    Mk = M[np.ix_(keep, keep)]
+    A[n:, :n] = -np.linalg.solve(Mk, K[np.ix_(keep, keep)])
+    A[n:, n:] = -np.linalg.solve(Mk, C[np.ix_(keep, keep)])
     return float(np.max(np.abs(scipy.linalg.eigvals(A))))

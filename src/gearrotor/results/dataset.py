@@ -17,7 +17,8 @@ from ..mesh import kinematics as mk
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..dynamics.assembly import Assembly
-    from ..simulation import RunOutput, Simulation
+    from ..model.system import System
+    from ..simulation import RunOutput, SimulationOptions
 
 #: Mesh variables: column of the kernel's mesh outputs, unit, description.
 MESH_VARIABLES = {
@@ -38,6 +39,11 @@ NODE_VARIABLES = {
     "x": (0, "m", "horizontal displacement of the geometric centre"),
     "y": (1, "m", "vertical displacement of the geometric centre"),
     "theta": (2, "rad", "rotation deviation from the nominal angle"),
+}
+#: Tilts of the nodes of beam shafts (NaN on the nodes of chain shafts, which have none).
+TILT_VARIABLES = {
+    "tilt_x": (0, "rad", "slope psi_x = du_x/dz of the shaft (cross-section rotation in the x-z plane)"),
+    "tilt_y": (1, "rad", "slope psi_y = du_y/dz of the shaft (cross-section rotation in the y-z plane)"),
 }
 
 
@@ -61,18 +67,29 @@ def time_variables(asm: "Assembly", q, qd, mesh, bearing) -> dict[str, Any]:
         data[name] = (("time", "node"), _node_columns(q, asm.dof, c), {"units": unit, "long_name": desc})
         if qd is not None:
             data[name + "dot"] = (("time", "node"), _node_columns(qd, asm.dof, c), {"units": unit + "/s"})
+    if asm.has_tilts:
+        on = asm.tilt[:, 0] >= 0
+        for name, (c, unit, desc) in TILT_VARIABLES.items():
+            for values, suffix, u in ((q, "", unit), (qd, "dot", unit + "/s")):
+                if values is None:
+                    continue
+                arr = np.full((values.shape[0], asm.n_nodes), np.nan)
+                arr[:, on] = values[:, asm.tilt[on, c]]
+                data[name + suffix] = (("time", "node"), arr, {"units": u, "long_name": desc})
     data["bearing_fx"] = (("time", "bearing"), bearing[:, :, 0], {"units": "N", "long_name": "bearing load, x"})
     data["bearing_fy"] = (("time", "bearing"), bearing[:, :, 1], {"units": "N", "long_name": "bearing load, y"})
     return data
 
 
-def static_parts(sim: "Simulation", stats: dict) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
-    """(variables, coordinates without time, attributes) that do not depend on time."""
+def static_parts(system: "System", asm: "Assembly", options: "SimulationOptions",
+                 stats: dict) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:  # fmt: skip
+    """(variables, coordinates without time, attributes) that do not depend on time.
+
+    The provenance of a run: its system, assembly and options, and the solver's ``stats``.
+    """
     from .. import __version__
     from ..config import dumps
 
-    system = sim.system
-    asm = sim.assembly
     nf = asm.node_f
     geo = [system.mesh_geometry(m) for m in system.meshes]
     data: dict[str, Any] = {
@@ -99,22 +116,22 @@ def static_parts(sim: "Simulation", stats: dict) -> tuple[dict[str, Any], dict[s
     attrs = {
         "title": f"gearrotor simulation of {system.name or 'a system'}",
         "gearrotor_version": __version__,
-        "config": dumps(system, sim.options),
+        "config": dumps(system, options),
         "kinematics": ",".join(m.kinematics for m in system.meshes),
         "solver": stats.get("method", ""),
         "dt": float(stats.get("dt") or 0.0),
         "rhs_evaluations": int(stats.get("rhs_evaluations", 0)),
-        "transient": sim.options.transient,
+        "transient": options.transient,
     }
     if any(m.kinematics == "paper" for m in system.meshes):
         attrs["note"] = "mesh kinematics 'paper': the seed's equations as printed (not conservative)"
     return data, coords, attrs
 
 
-def build_dataset(sim: "Simulation", out: "RunOutput") -> xr.Dataset:
+def build_dataset(system: "System", asm: "Assembly", options: "SimulationOptions", out: "RunOutput") -> xr.Dataset:
     """The in-memory dataset of a run (its sample arrays are wrapped, not copied)."""
-    data = time_variables(sim.assembly, out.q, out.qd, out.mesh, out.bearing)
-    static, coords, attrs = static_parts(sim, out.stats)
+    data = time_variables(asm, out.q, out.qd, out.mesh, out.bearing)
+    static, coords, attrs = static_parts(system, asm, options, out.stats)
     data.update(static)
     coords["time"] = ("time", out.time, {"units": "s"})
     return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -44,7 +44,7 @@ class Result:
     @classmethod
     def from_run(cls, sim: "Simulation", out: "RunOutput") -> "Result":
         """Build a result from a :class:`~gearrotor.simulation.Simulation` and its raw run."""
-        return cls(build_dataset(sim, out))
+        return cls(build_dataset(sim.system, sim.assembly, sim.options, out))
 
     # ------------------------------------------------------------------ access
     def __getitem__(self, key: str) -> xr.DataArray:

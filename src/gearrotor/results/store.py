@@ -44,7 +44,7 @@ class NetCDFStore:
         self.sim = sim
         self.n = 0
         self.nc = netCDF4.Dataset(self._tmp, "w", format="NETCDF4")
-        static, coords, _ = static_parts(sim, {})
+        static, coords, _ = static_parts(sim.system, sim.assembly, sim.options, {})
         self.nc.createDimension("time", None)
         for name, spec in coords.items():
             dims, values = spec[0], np.asarray(spec[1])
@@ -79,7 +79,7 @@ class NetCDFStore:
 
     def close(self, stats: dict) -> Path:
         """Write the attributes, close, and rename onto the final path."""
-        _, _, attrs = static_parts(self.sim, stats)
+        _, _, attrs = static_parts(self.sim.system, self.sim.assembly, self.sim.options, stats)
         for k, v in attrs.items():
             self.nc.setncattr(k, v)
         self.nc.close()

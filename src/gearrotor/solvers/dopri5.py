@@ -7,8 +7,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..dynamics.kernel import record, rhs
-from .rk4 import earliest_switch, freeze_modes, release_modes, state_ok
+from ..dynamics.kernel import hold_stiffness, next_switch_time, record, release_stiffness, rhs, state_ok
 
 # Dormand-Prince tableau
 A21 = 1 / 5
@@ -44,9 +43,7 @@ def dopri5_samples(
     k7 = np.empty(n)
     yt = np.empty(n)
     yn = np.empty(n)
-    dof = P[1]
-    nm = P[7].shape[0]
-    used = np.full(nm, -2, dtype=np.int64)
+    used = np.full(P.mesh_i.shape[0], -2, dtype=np.int64)
     tiny = 1e-9 * sample_dt
     fresh = True
     for k in range(n_samples):
@@ -62,17 +59,11 @@ def dopri5_samples(
             hh = min(h, t_end - t, hmax)
             clamped = hh < h
             if locate:
-                ts = earliest_switch(t, y, P)
+                ts = next_switch_time(t, y, P)
                 if t + tiny < ts < t + hh:
                     hh = ts - t
                     clamped = True
-                freeze_modes(t, y, P, hh)
-                changed = False
-                for m in range(nm):
-                    if used[m] != P[12][m]:
-                        changed = True
-                        used[m] = P[12][m]
-                if changed:  # k1 (first same as last) was evaluated with another stiffness
+                if hold_stiffness(t, y, P, hh, used):  # k1 (first same as last) was evaluated with another stiffness
                     rhs(t, y, k1, P, W, f, mo)
                     stats[2] += 1
             for i in range(n):
@@ -115,8 +106,8 @@ def dopri5_samples(
                 h = hh * fac
                 if h < 1e-15:
                     return k, h
-        if not state_ok(y, dof, limit):
-            release_modes(P)
+        if not state_ok(y, P, limit):
+            release_stiffness(P)
             return k, h
-    release_modes(P)
+    release_stiffness(P)
     return -1, h

@@ -14,47 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..dynamics.kernel import record_from, rhs
-from ..mesh.kinematics import MODE_AUTO, mode_ahead, next_switch
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def state_ok(y, dof, limit):
-    """False if any DOF is not finite or a translation exceeds ``limit`` (m)."""
-    for i in range(y.shape[0]):
-        if not np.isfinite(y[i]):
-            return False
-    for i in range(dof.shape[0]):
-        if abs(y[dof[i, 0]]) > limit or abs(y[dof[i, 1]]) > limit:
-            return False
-    return True
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def earliest_switch(t, y, P):
-    """Earliest predicted stiffness switch of any mesh after ``t`` (s); +inf if none."""
-    nd = y.shape[0] // 2
-    ts = math.inf
-    for m in range(P[7].shape[0]):
-        tm = next_switch(P[6][m], P[7][m], t, y[:nd], y[nd:], P[0], P[1])
-        if tm < ts:
-            ts = tm
-    return ts
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def freeze_modes(t, y, P, h):
-    """Hold each mesh's stiffness at its predicted value over [t, t + h]."""
-    nd = y.shape[0] // 2
-    for m in range(P[7].shape[0]):
-        P[12][m] = mode_ahead(P[6][m], P[7][m], t, y[:nd], y[nd:], P[0], P[1], 0.5 * h)
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def release_modes(P):
-    """Let the mesh position decide the stiffness again."""
-    for m in range(P[7].shape[0]):
-        P[12][m] = MODE_AUTO
+from ..dynamics.kernel import hold_stiffness, next_switch_time, record_from, release_stiffness, rhs, state_ok
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -92,7 +52,7 @@ def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh
     k3 = np.empty(n)
     k4 = np.empty(n)
     yt = np.empty(n)
-    dof = P[1]
+    used = np.zeros(P.mesh_i.shape[0], dtype=np.int64)
     tiny = 1e-9 * dt
     for k in range(n_samples):
         tk = t0 + k * nsub * dt
@@ -103,10 +63,10 @@ def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh
             while True:
                 h = t_end - t
                 if locate:
-                    ts = earliest_switch(t, y, P)
+                    ts = next_switch_time(t, y, P)
                     if t + tiny < ts < t_end - tiny:
                         h = ts - t
-                    freeze_modes(t, y, P, h)
+                    hold_stiffness(t, y, P, h, used)
                 rhs(t, y, k1, P, W, f, mo)
                 stats[2] += 4
                 if first and j == 0 and record_on:
@@ -120,7 +80,7 @@ def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh
                     break
             stats[0] += 1
         if locate:
-            release_modes(P)
-        if not state_ok(y, dof, limit):
+            release_stiffness(P)
+        if not state_ok(y, P, limit):
             return k
     return -1

@@ -1,0 +1,112 @@
+"""The force elements as parameter rows for the kernel: bearings, torques (drive and load), meshes.
+
+They act on the x, y, theta DOF of their nodes whatever the shaft model, so each is written
+once here and in :func:`gearrotor.dynamics.kernel.support_and_mesh_forces`. A mesh row holds
+the columns ``MF_*`` / ``MI_*`` of :mod:`gearrotor.mesh.kinematics`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..mesh import kinematics as kin
+from ..model.system import System
+
+
+def _stiffness(system: System, mesh, contact_ratio: float):
+    """(k_single, k_double, contact ratio, table) of a mesh for the kernel.
+
+    A rectangular wave (the default, or ISO 6336 rectangular) gives its two values and its
+    contact ratio, and no table; any other model a table of k(j/N_TAB) (N/m), with its mean as
+    k_single = k_double (unused by the kernel, which interpolates the table).
+    """
+    if mesh.stiffness is None:
+        return mesh.k_single, mesh.k_double, contact_ratio, None
+    levels = mesh.stiffness.rectangular_levels(system.pair_geometry(mesh))
+    if levels is not None:
+        return levels[0], levels[1], levels[2], None
+    table = np.array(system.mesh_stiffness(mesh, kin.N_TAB).k, dtype=float)
+    k_mean = float(np.mean(table))
+    return k_mean, k_mean, contact_ratio, table
+
+
+def mesh_row(system: System, m) -> tuple[np.ndarray, np.ndarray]:
+    """The float and int rows of mesh ``m`` (columns ``MF_*``, ``MI_*``)."""
+    row = np.zeros(kin.N_MF)
+    geo = system.mesh_geometry(m)
+    ga, gb = system.gear(m.gear_a), system.gear(m.gear_b)
+    m_e = ga.polar_inertia * gb.polar_inertia / (ga.polar_inertia * geo.r_bb**2 + gb.polar_inertia * geo.r_ba**2)
+    k_single, k_double, eps, table = _stiffness(system, m, geo.contact_ratio)
+    # the mean of the wave: static equilibrium and linearisation (MODEL.md section 8)
+    k_mean = (eps - 1.0) * k_double + (2.0 - eps) * k_single if table is None else float(np.mean(table))
+    row[kin.MF_RBA] = geo.r_ba
+    row[kin.MF_RBB] = geo.r_bb
+    row[kin.MF_L0] = geo.center_distance
+    row[kin.MF_GAMMA0] = m.gamma0
+    row[kin.MF_ALPHA0] = geo.pressure_angle
+    row[kin.MF_B0] = m.backlash
+    row[kin.MF_ZA] = ga.teeth
+    row[kin.MF_EPS] = eps
+    row[kin.MF_KS] = k_single
+    row[kin.MF_KD] = k_double
+    row[kin.MF_CS] = 2 * m.damping_ratio * math.sqrt(k_single * m_e)
+    row[kin.MF_CD] = 2 * m.damping_ratio * math.sqrt(k_double * m_e)
+    if table is not None:
+        row[kin.MF_NTAB] = table.shape[0]
+        row[kin.MF_TAB : kin.MF_TAB + table.shape[0]] = table
+        c0 = kin.MF_TAB + kin.N_TAB
+        row[c0 : c0 + table.shape[0]] = 2 * m.damping_ratio * np.sqrt(table * m_e)
+    row[kin.MF_S0] = m.mesh_phase
+    row[kin.MF_SIGMA] = geo.sigma
+    row[kin.MF_R] = geo.r_ba + geo.r_bb
+    row[kin.MF_INV0] = math.tan(geo.pressure_angle) - geo.pressure_angle
+    row[kin.MF_KMEAN] = k_mean
+    row[kin.MF_CMEAN] = 2 * m.damping_ratio * math.sqrt(k_mean * m_e)
+    row[kin.MF_N0X] = math.cos(m.gamma0 + geo.sigma * (math.pi / 2 - geo.pressure_angle))
+    row[kin.MF_N0Y] = math.sin(m.gamma0 + geo.sigma * (math.pi / 2 - geo.pressure_angle))
+    row[kin.MF_NES] = len(m.static_te)
+    for h, (amp, phase) in enumerate(m.static_te):
+        row[kin.MF_ES + 2 * h] = amp
+        row[kin.MF_ES + 2 * h + 1] = phase
+    if m.static_te_table:
+        s_tab = np.array([p[0] for p in m.static_te_table])
+        e_tab = np.array([p[1] for p in m.static_te_table])
+        grid = np.arange(kin.N_ESTAB) / kin.N_ESTAB
+        row[kin.MF_NESTAB] = kin.N_ESTAB
+        row[kin.MF_ESTAB : kin.MF_ESTAB + kin.N_ESTAB] = np.interp(grid, s_tab, e_tab, period=1.0)
+    irow = np.array([ga.node - 1, gb.node - 1, kin.KINEMATICS_CODE[m.kinematics]], dtype=np.int64)
+    return row, irow
+
+
+def force_rows(system: System) -> dict[str, np.ndarray]:
+    """The rows of every force element and the global parameters.
+
+    Returns a dict of ``brg_f`` (kx, ky, cx, cy), ``brg_i`` (node), ``mesh_f``, ``mesh_i``,
+    ``trq_f`` (signed torque N m, motor slope N m s/rad), ``trq_i`` (node), ``par_f``
+    (gravity), ``par_i`` (held node or -1, static flag, mass solver); nodes 0-based.
+    """
+    brg_f = np.array([[b.kx, b.ky, b.cx, b.cy] for b in system.bearings], dtype=float).reshape(-1, 4)
+    brg_i = np.array([b.node - 1 for b in system.bearings], dtype=np.int64)
+    mesh_f = np.zeros((len(system.meshes), kin.N_MF))
+    mesh_i = np.zeros((len(system.meshes), kin.N_MI), dtype=np.int64)
+    for k, m in enumerate(system.meshes):
+        mesh_f[k], mesh_i[k] = mesh_row(system, m)
+    d = system.drive
+    trq = []
+    w_in = system.shaft_speeds[system.shaft_of_node(d.input_node)]
+    slope = d.motor_slope if d.law == "motor" else 0.0
+    trq.append((d.input_node - 1, math.copysign(d.input_torque, w_in), slope))
+    if d.output_node is not None:
+        w_out = system.shaft_speeds[system.shaft_of_node(d.output_node)]
+        trq.append((d.output_node - 1, -math.copysign(system.output_torque, w_out), 0.0))
+    trq_i = np.array([t[0] for t in trq], dtype=np.int64)
+    trq_f = np.array([[t[1], t[2]] for t in trq], dtype=float).reshape(-1, 2)
+    par_f = np.array([system.gravity])
+    par_i = np.array([d.input_node - 1 if d.law == "speed" else -1, 0, 0], dtype=np.int64)
+    return {"brg_f": brg_f, "brg_i": brg_i, "mesh_f": mesh_f, "mesh_i": mesh_i, "trq_f": trq_f, "trq_i": trq_i,
+            "par_f": par_f, "par_i": par_i}  # fmt: skip
+
+
+__all__ = ["force_rows", "mesh_row"]
