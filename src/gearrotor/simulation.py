@@ -14,6 +14,7 @@ import numpy as np
 
 from .dynamics.assembly import Assembly, assemble
 from .dynamics.linear import largest_rate, natural_frequencies, static_equilibrium
+from ._memo import Memo
 from .errors import ConfigError, SimulationError
 from .model.system import System
 from .results.dataset import N_MESH_RECORDED
@@ -65,6 +66,21 @@ class SimulationOptions:
         return int(round(self.duration / self.sample_dt))
 
 
+#: Equilibria and largest rates of recently simulated healthy systems (the cases of a study
+#: that change only bow, eccentricity, phase or speed share them).
+_EQUILIBRIA = Memo(8)
+_RATES = Memo(8)
+
+
+def _healthy(system: System, with_speed: bool) -> System:
+    """The key of what the healthy linearisation depends on: ``system`` without bow,
+    eccentricity and name, and (``with_speed=False``) with only the sign of the input speed."""
+    d = system.drive
+    if not with_speed:
+        d = replace(d, input_speed=math.copysign(1.0, d.input_speed), speed_ramp=0.0)
+    return replace(system, bows=(), eccentricities=(), name="", drive=d)
+
+
 @dataclass
 class RunOutput:
     """Raw arrays of a run (SI), before they become a :class:`~gearrotor.results.Result`."""
@@ -113,9 +129,14 @@ class Simulation:
 
     @property
     def equilibrium(self) -> np.ndarray:
-        """Static equilibrium displacements (MODEL.md section 8)."""
+        """Static equilibrium displacements (MODEL.md section 8).
+
+        It is that of the healthy system, whatever the speed (only its sign orients the
+        torques): cases that change only the bow, the eccentricity or the speed reuse it.
+        """
         if self._q0 is None:
-            self._q0 = static_equilibrium(self.assembly)
+            key = _healthy(self.system, with_speed=False)
+            self._q0 = _EQUILIBRIA.get(key, lambda: static_equilibrium(self.assembly)).copy()
         return self._q0
 
     @property
@@ -129,7 +150,8 @@ class Simulation:
     def largest_rate(self) -> float:
         """Largest |eigenvalue| of the linearised healthy system (1/s); sets the default step."""
         if self._rate is None:
-            self._rate = largest_rate(self.assembly, self.equilibrium)
+            key = _healthy(self.system, with_speed=True)
+            self._rate = _RATES.get(key, lambda: largest_rate(self.assembly, self.equilibrium))
         return self._rate
 
     @property

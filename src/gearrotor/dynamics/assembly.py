@@ -17,6 +17,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse as sp
 
+from .._memo import Memo
 from ..errors import ConfigError
 from ..fe.shaft import bow_dofs
 from ..model.bow import node_offsets
@@ -30,6 +31,10 @@ from .shafts import Attachment, ShaftBlock, beam_block, chain_block
 
 #: Mass solvers by name (``assemble(..., mass_solver=)``).
 MASS_SOLVERS = {"nodal": MASS_NODAL, "general": MASS_GENERAL}
+#: The constant linear parts of recently assembled systems, by what they depend on (shafts,
+#: gears, disks, bearings, drive inertias and law, gravity): the cases of a study that change
+#: only bow, eccentricity, phase, speed, torque or a mesh reuse them.
+_STRUCTURES = Memo(8)
 
 
 @dataclass(frozen=True)
@@ -138,6 +143,8 @@ class Assembly:
         else:
             ecc = np.zeros(0, dtype=np.int64)
         cols = self.dof[ecc].reshape(-1)  # x, y, theta of each eccentric node
+        a_nom = np.zeros(nd)
+        a_nom[self.dof[:, 2]] = nf[:, NF_ALPHA]
         minv = pk["minv"]
         Z = minv[:, cols].toarray() if cols.size else np.zeros((nd, 0))
         c = np.ascontiguousarray
@@ -145,14 +152,15 @@ class Assembly:
 
         return KernelData(
             node_f=c(nf), dof=c(self.dof), tilt=c(self.tilt), bow0=c(self.bow0), bowed=bowed,
-            kp=pk["kp"], kc=pk["kc"], kv=pk["kv"], cv=pk["cv"], gp=pk["gp"], gc=pk["gc"], gv=pk["gv"],
-            row_node=pk["row_node"], grav=c(self.grav), acc_nom=pk["acc_nom"],
+            spr_i=pk["spr_i"], spr_f=pk["spr_f"], kp=pk["kp"], kc=pk["kc"], kv=pk["kv"], cv=pk["cv"], gp=pk["gp"], gc=pk["gc"], gv=pk["gv"],
+            row_node=pk["row_node"], grav=c(self.grav), acc_nom=np.ascontiguousarray(self.M0 @ a_nom),
             mp=pk["mp"], mc=pk["mc"], mv=pk["mv"], ecc=ecc,
             zx=c(Z[:, 0::3]), zy=c(Z[:, 1::3]), zt=c(Z[:, 2::3]), mee=c(Z[cols, :]) if cols.size else np.zeros((0, 0)),
             brg_f=c(self.brg_f), brg_i=c(self.brg_i), mesh_f=c(self.mesh_f), mesh_i=c(self.mesh_i),
             trq_f=c(self.trq_f), trq_i=c(self.trq_i), par_f=c(self.par_f), par_i=c(self.par_i),
             mesh_mode=np.full(self.mesh_i.shape[0], MODE_AUTO, dtype=np.int64),
             sv=np.zeros((nd, 4)), cap=np.zeros((2 * ecc.size, 2 * ecc.size + 1)),
+            mass_kind=np.zeros((0,) * (1 if self.par_i[PI_MASS] == MASS_NODAL else 2), dtype=np.int8),
         )  # fmt: skip
 
 
@@ -233,14 +241,22 @@ def _blocks(system: System, node_f, attached, drive_j, dof, tilt) -> list[ShaftB
     return blocks
 
 
-def _global(blocks: list[ShaftBlock], nd: int, name: str) -> sp.csr_matrix:
-    rows, cols, vals = [], [], []
+def _global(blocks: list[ShaftBlock], nd: int, name: str, springs: int = -1) -> sp.csr_matrix:
+    """The global matrix ``name`` of the blocks, with column ``springs`` of their spring rows
+    (0: k, 1: c) added as two-DOF elements where given."""
+    rows, cols, vals = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)], [np.zeros(0)]
     for b in blocks:
         A = getattr(b, name)
         r, c = np.nonzero(A)
         rows.append(b.idx[r])
         cols.append(b.idx[c])
         vals.append(A[r, c])
+        if springs >= 0:
+            a, bb = b.springs[:, 0], b.springs[:, 1]
+            v = b.spring_f[:, springs]
+            rows += [a, bb, a, bb]
+            cols += [a, bb, bb, a]
+            vals += [v, v, -v, -v]
     m = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nd, nd)).tocsr()
     m.sum_duplicates()
     m.sort_indices()
@@ -297,15 +313,17 @@ def constrained_inverse(M0: sp.csr_matrix, held: int = -1) -> sp.csr_matrix:
     return out
 
 
-def _pack(K, C, G, M0, dof, tilt, node_f, held: int) -> dict:
-    """The constant kernel arrays: K and C on one CSR pattern, G, the node of each DOF row,
-    the constrained inverse of M0 and M0 times the nominal accelerations."""
+def _pack(blocks, G, M0, dof, tilt, held: int) -> dict:
+    """The constant kernel arrays: the springs, the rest of K and C on one CSR pattern, G, the
+    node of each DOF row and the constrained inverse of M0."""
+    nd = M0.shape[0]
+    K, C = _global(blocks, nd, "K"), _global(blocks, nd, "C")
     pattern = (abs(K) + abs(C)).tocsr()
     pattern.sort_indices()
     kp, kc, _ = _csr_arrays(pattern)
     rows = np.repeat(np.arange(K.shape[0]), np.diff(kp))
-    kv = np.ascontiguousarray(np.asarray(K[rows, kc]).ravel(), dtype=float)
-    cv = np.ascontiguousarray(np.asarray(C[rows, kc]).ravel(), dtype=float)
+    kv, cv = ((np.ascontiguousarray(np.asarray(A[rows, kc]).ravel(), dtype=float) if kc.size else np.zeros(0))
+              for A in (K, C))  # fmt: skip
     gp, gc, gv = _csr_arrays(G)
     row_node = np.zeros(K.shape[0], dtype=np.int64)
     for i in range(dof.shape[0]):
@@ -314,10 +332,10 @@ def _pack(K, C, G, M0, dof, tilt, node_f, held: int) -> dict:
             row_node[tilt[i]] = i
     minv = constrained_inverse(M0, held)
     mp, mc, mv = _csr_arrays(minv)
-    a_nom = np.zeros(K.shape[0])
-    a_nom[dof[:, 2]] = node_f[:, NF_ALPHA]
-    return {"kp": kp, "kc": kc, "kv": kv, "cv": cv, "gp": gp, "gc": gc, "gv": gv, "row_node": row_node,
-            "minv": minv, "mp": mp, "mc": mc, "mv": mv, "acc_nom": np.ascontiguousarray(M0 @ a_nom)}  # fmt: skip
+    spr_i = np.ascontiguousarray(np.concatenate([b.springs for b in blocks]).reshape(-1, 2), dtype=np.int64)
+    spr_f = np.ascontiguousarray(np.concatenate([b.spring_f for b in blocks]).reshape(-1, 2), dtype=float)
+    return {"spr_i": spr_i, "spr_f": spr_f, "kp": kp, "kc": kc, "kv": kv, "cv": cv, "gp": gp, "gc": gc, "gv": gv, "row_node": row_node,
+            "minv": minv, "mp": mp, "mc": mc, "mv": mv}  # fmt: skip
 
 
 def assemble(system: System, mass_solver: str = "auto") -> Assembly:
@@ -334,14 +352,6 @@ def assemble(system: System, mass_solver: str = "auto") -> Assembly:
     """
     system.validate()
     node_f, attached, drive_j = _node_rows(system)
-    dof, tilt = _layout(system)
-    nd = int(max(dof.max(), tilt.max())) + 1
-    blocks = _blocks(system, node_f, attached, drive_j, dof, tilt)
-    K, C, G, M0 = (_global(blocks, nd, name) for name in ("K", "C", "G", "M"))
-    ey = np.zeros(nd)
-    ey[dof[:, 1]] = 1.0
-    grav = -system.gravity * (M0 @ ey)
-    grav[dof[:, 2]] = 0.0
     lumped = all(s.model == "chain" for s in system.shafts)
     if mass_solver == "auto":
         mass_solver = "nodal" if lumped else "general"
@@ -350,20 +360,37 @@ def assemble(system: System, mass_solver: str = "auto") -> Assembly:
     if mass_solver == "nodal" and not lumped:
         raise ConfigError("mass_solver", "'nodal' needs a mass matrix that is diagonal per node (chain shafts only)")
     rows = force_rows(system)
-    held = int(rows["par_i"][PI_HELD])
     rows["par_i"][PI_MASS] = MASS_SOLVERS[mass_solver]
+    d = system.drive
+    key = (system.shafts, system.gears, system.disks, system.bearings, d.input_node, d.output_node, d.input_inertia,
+           d.output_inertia, d.law, system.gravity)  # fmt: skip
+    st = _STRUCTURES.get(key, lambda: _structure(system, node_f, attached, drive_j, int(rows["par_i"][PI_HELD])))
+    return Assembly(node_f=node_f, bow0=_bow(system, node_f), **st, **rows)
+
+
+def _structure(system: System, node_f, attached, drive_j, held: int) -> dict:
+    """The constant linear part: DOF map, shaft blocks, sparse matrices, gravity, kernel arrays."""
+    dof, tilt = _layout(system)
+    nd = int(max(dof.max(), tilt.max())) + 1
+    blocks = _blocks(system, node_f, attached, drive_j, dof, tilt)
+    K = _global(blocks, nd, "K", springs=0)
+    C = _global(blocks, nd, "C", springs=1)
+    G, M0 = _global(blocks, nd, "G"), _global(blocks, nd, "M")
+    ey = np.zeros(nd)
+    ey[dof[:, 1]] = 1.0
+    grav = -system.gravity * (M0 @ ey)
+    grav[dof[:, 2]] = 0.0
     seg_i = np.array([[system.shaft_first_node[si] - 1 + j, system.shaft_first_node[si] + j]
                       for si, s in enumerate(system.shafts) for j in range(s.n_nodes - 1)],
                      dtype=np.int64).reshape(-1, 2)  # fmt: skip
-    packed = _pack(K, C, G, M0, dof, tilt, node_f, -1 if held < 0 else int(dof[held, 2]))
-    return Assembly(
-        node_f=node_f, dof=dof, tilt=tilt, bow0=_bow(system, node_f),
-        seg_f=np.concatenate([b.seg_f for b in blocks]).reshape(-1, 4), seg_i=seg_i,
-        K=K, C=C, G=G, M0=M0, grav=grav,
-        seg_lat_dofs=np.concatenate([b.seg_lat_dofs for b in blocks]).reshape(-1, 8),
-        seg_lat_k=np.concatenate([b.seg_lat_k for b in blocks]).reshape(-1, 8, 8),
-        beta={s.name: b.beta for s, b in zip(system.shafts, blocks)}, packed=packed, **rows,
-    )  # fmt: skip
+    return {
+        "dof": dof, "tilt": tilt, "K": K, "C": C, "G": G, "M0": M0, "grav": grav,
+        "seg_f": np.concatenate([b.seg_f for b in blocks]).reshape(-1, 4), "seg_i": seg_i,
+        "seg_lat_dofs": np.concatenate([b.seg_lat_dofs for b in blocks]).reshape(-1, 8),
+        "seg_lat_k": np.concatenate([b.seg_lat_k for b in blocks]).reshape(-1, 8, 8),
+        "beta": {s.name: b.beta for s, b in zip(system.shafts, blocks)},
+        "packed": _pack(blocks, G, M0, dof, tilt, -1 if held < 0 else int(dof[held, 2])),
+    }  # fmt: skip
 
 
 __all__ = ["Assembly", "MASS_SOLVERS", "PF_G", "assemble", "constrained_inverse"]

@@ -21,7 +21,9 @@ diagonal per node (the chain model) each node's 3x3 system is solved in closed f
 Sherman-Morrison-Woodbury identity over the rank-2 couplings of the eccentric nodes, a dense
 system of twice their number.
 
-The integrators see the meshes only through :func:`next_switch_time`, :func:`hold_stiffness`
+The functions that take ``P`` are inlined where they are called: a call of a compiled function
+with the structure would count the references of each of its arrays. The integrators see the
+meshes only through :func:`next_switch_time`, :func:`hold_stiffness`
 and :func:`release_stiffness`.
 """
 
@@ -58,13 +60,17 @@ class KernelData(NamedTuple):
 
     Node rows ``node_f`` (columns ``NF_*``), the DOF map ``dof`` (x, y, theta) and ``tilt``
     (psi_x, psi_y; -1 where the shaft model has none), the bow ``bow0`` (bx, by, bpsix, bpsiy
-    at shaft angle 0) and the ``bowed`` nodes; the shaft matrices in CSR form (K and C on one
+    at shaft angle 0) and the ``bowed`` nodes; the shaft matrices as two-DOF springs with
+    dampers (``spr_i``: DOF a, b; ``spr_f``: k, c) and the rest in CSR form (K and C on one
     pattern ``kp, kc`` with values ``kv, cv``; G as ``gp, gc, gv``), ``row_node`` the node of
     each DOF, ``grav`` the gravity load, ``acc_nom`` = M0 times the nominal accelerations;
     the inverse of the constrained M0 in CSR (``mp, mc, mv``) and, for the eccentric nodes
     ``ecc``, its columns ``zx, zy, zt`` and the block ``mee`` at their DOF; the force elements
     (bearings ``brg_*``, torques ``trq_*``, meshes ``mesh_*``); ``par_f``, ``par_i``; and the
     mutable per-mesh stiffness modes ``mesh_mode`` and scratch arrays ``sv``, ``cap``.
+    ``mass_kind`` is an empty array whose number of dimensions selects the mass solver at
+    compile time (1: per node in closed form, 2: general), so that each compiled version of
+    the kernel holds only its own solver.
     """
 
     node_f: np.ndarray
@@ -72,6 +78,8 @@ class KernelData(NamedTuple):
     tilt: np.ndarray
     bow0: np.ndarray
     bowed: np.ndarray
+    spr_i: np.ndarray
+    spr_f: np.ndarray
     kp: np.ndarray
     kc: np.ndarray
     kv: np.ndarray
@@ -101,26 +109,33 @@ class KernelData(NamedTuple):
     mesh_mode: np.ndarray
     sv: np.ndarray
     cap: np.ndarray
+    mass_kind: np.ndarray
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def support_and_mesh_forces(t, q, qd, P, f, mo):
     """Add the bearing, torque and mesh forces to ``f`` (they read x, y, theta of the nodes only)."""
     dof = P.dof
-    for b in range(P.brg_i.shape[0]):
-        i = P.brg_i[b]
-        ix = dof[i, 0]
-        iy = dof[i, 1]
-        f[ix] -= P.brg_f[b, 0] * q[ix] + P.brg_f[b, 2] * qd[ix]
-        f[iy] -= P.brg_f[b, 1] * q[iy] + P.brg_f[b, 3] * qd[iy]
-    for k in range(P.trq_i.shape[0]):
-        it = dof[P.trq_i[k], 2]
-        f[it] += P.trq_f[k, 0] - P.trq_f[k, 1] * qd[it]
-    static_mode = P.par_i[PI_STATIC]
+    brg_f = P.brg_f
+    brg_i = P.brg_i
+    trq_f = P.trq_f
+    trq_i = P.trq_i
     mesh_f = P.mesh_f
     mesh_i = P.mesh_i
+    mesh_mode = P.mesh_mode
+    node_f = P.node_f
+    for b in range(brg_i.shape[0]):
+        i = brg_i[b]
+        ix = dof[i, 0]
+        iy = dof[i, 1]
+        f[ix] -= brg_f[b, 0] * q[ix] + brg_f[b, 2] * qd[ix]
+        f[iy] -= brg_f[b, 1] * q[iy] + brg_f[b, 3] * qd[iy]
+    for k in range(trq_i.shape[0]):
+        it = dof[trq_i[k], 2]
+        f[it] += trq_f[k, 0] - trq_f[k, 1] * qd[it]
+    static_mode = P.par_i[PI_STATIC]
     for k in range(mesh_i.shape[0]):
-        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, P.node_f, dof, static_mode, P.mesh_mode[k], mo[k])
+        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f, dof, static_mode, mesh_mode[k], mo[k])
         F = mo[k, MO_F]
         if F != 0.0:
             na = mesh_i[k, MI_NODE_A]
@@ -137,21 +152,6 @@ def support_and_mesh_forces(t, q, qd, P, f, mo):
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
-def _bow_pair(P, i, p, c, sn):
-    """DOF pair and bow of node ``i`` turned by the angle (cos c, sin sn): part ``p`` = 0 is the
-    displacement (x, y), 1 the slope (psi_x, psi_y)."""
-    if p == 0:
-        ix = P.dof[i, 0]
-        iy = P.dof[i, 1]
-    else:
-        ix = P.tilt[i, 0]
-        iy = P.tilt[i, 1]
-    bx0 = P.bow0[i, 2 * p]
-    by0 = P.bow0[i, 2 * p + 1]
-    return ix, iy, c * bx0 - sn * by0, sn * bx0 + c * by0
-
-
-@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def forces(t, q, qd, P, W, f, mo):
     """Generalized forces on every DOF (N, N m), without the inertial (centrifugal) terms.
 
@@ -161,13 +161,20 @@ def forces(t, q, qd, P, W, f, mo):
     """
     node_f = P.node_f
     dof = P.dof
+    tilt = P.tilt
+    bow0 = P.bow0
+    bowed = P.bowed
+    grav = P.grav
+    row_node = P.row_node
     sv = P.sv
     n = node_f.shape[0]
     nd = f.shape[0]
     for r in range(nd):
-        f[r] = P.grav[r]
+        f[r] = grav[r]
         sv[r, 0] = q[r]
         sv[r, 1] = qd[r]
+        sv[r, 2] = 0.0
+    g = P.par_f[PF_G]
     # cos/sin of phi_i are carried from node to node: along a shaft phi_i - phi_(i-1) is the
     # twist of one segment (well below 0.01 rad), so the rotation by it is a short Taylor
     # series exact to round-off; a fresh sin/cos is taken whenever the step is larger.
@@ -190,48 +197,70 @@ def forces(t, q, qd, P, W, f, mo):
         W[i, _PHID] = node_f[i, NF_OMEGA] + node_f[i, NF_ALPHA] * t + qd[it]
         W[i, _C] = c
         W[i, _S] = sn
-        if node_f[i, NF_E] != 0.0:
-            W[i, _CE] = c * node_f[i, NF_CCHI] - sn * node_f[i, NF_SCHI]
+        e = node_f[i, NF_E]
+        if e != 0.0:
+            ce = c * node_f[i, NF_CCHI] - sn * node_f[i, NF_SCHI]
+            W[i, _CE] = ce
             W[i, _SE] = sn * node_f[i, NF_CCHI] + c * node_f[i, NF_SCHI]
+            f[it] -= node_f[i, NF_M] * g * e * ce
     # the shaft acts on the elastic deformation q - b(phi) and its rate
-    for a in range(P.bowed.shape[0]):
-        i = P.bowed[a]
+    for a in range(bowed.shape[0]):
+        i = bowed[a]
         phid = W[i, _PHID]
+        c = W[i, _C]
+        sn = W[i, _S]
         for p in range(2):
-            ix, iy, bx, by = _bow_pair(P, i, p, W[i, _C], W[i, _S])
+            ix = dof[i, 0] if p == 0 else tilt[i, 0]
             if ix >= 0:
+                iy = dof[i, 1] if p == 0 else tilt[i, 1]
+                bx = c * bow0[i, 2 * p] - sn * bow0[i, 2 * p + 1]
+                by = sn * bow0[i, 2 * p] + c * bow0[i, 2 * p + 1]
                 sv[ix, 0] -= bx
                 sv[iy, 0] -= by
                 sv[ix, 1] += phid * by
                 sv[iy, 1] -= phid * bx
-    kp, kc, kv, cv = P.kp, P.kc, P.kv, P.cv
-    gp, gc, gv = P.gp, P.gc, P.gv
+    spr_i = P.spr_i
+    spr_f = P.spr_f
+    for s in range(spr_i.shape[0]):
+        a = spr_i[s, 0]
+        b = spr_i[s, 1]
+        fs = spr_f[s, 0] * (sv[b, 0] - sv[a, 0]) + spr_f[s, 1] * (sv[b, 1] - sv[a, 1])
+        sv[a, 2] += fs
+        sv[b, 2] -= fs
+    kp = P.kp
+    kc = P.kc
+    kv = P.kv
+    cv = P.cv
+    gp = P.gp
+    gc = P.gc
+    gv = P.gv
+    if kv.shape[0] > 0 or gv.shape[0] > 0:
+        for r in range(nd):
+            acc = sv[r, 2]
+            for k in range(kp[r], kp[r + 1]):
+                col = kc[k]
+                acc -= kv[k] * sv[col, 0] + cv[k] * sv[col, 1]
+            sv[r, 2] = acc
+            if gp[r + 1] > gp[r]:  # gyroscopic moments at the node's actual speed
+                gy = 0.0
+                for k in range(gp[r], gp[r + 1]):
+                    gy += gv[k] * qd[gc[k]]
+                f[r] -= W[row_node[r], _PHID] * gy
     for r in range(nd):
-        acc = 0.0
-        for k in range(kp[r], kp[r + 1]):
-            col = kc[k]
-            acc -= kv[k] * sv[col, 0] + cv[k] * sv[col, 1]
-        sv[r, 2] = acc
-        if gp[r + 1] > gp[r]:  # gyroscopic moments at the node's actual speed
-            gy = 0.0
-            for k in range(gp[r], gp[r + 1]):
-                gy += gv[k] * qd[gc[k]]
-            acc -= W[P.row_node[r], _PHID] * gy
-        f[r] += acc
+        f[r] += sv[r, 2]
     # the bow turns with theta: -dU/dtheta and -dR/dtheta_dot
-    for a in range(P.bowed.shape[0]):
-        i = P.bowed[a]
+    for a in range(bowed.shape[0]):
+        i = bowed[a]
         it = dof[i, 2]
+        c = W[i, _C]
+        sn = W[i, _S]
         for p in range(2):
-            ix, iy, bx, by = _bow_pair(P, i, p, W[i, _C], W[i, _S])
+            ix = dof[i, 0] if p == 0 else tilt[i, 0]
             if ix >= 0:
+                iy = dof[i, 1] if p == 0 else tilt[i, 1]
+                bx = c * bow0[i, 2 * p] - sn * bow0[i, 2 * p + 1]
+                by = sn * bow0[i, 2 * p] + c * bow0[i, 2 * p + 1]
                 f[it] += sv[ix, 2] * by - sv[iy, 2] * bx
-    g = P.par_f[PF_G]
-    if g != 0.0:
-        for i in range(n):
-            e = node_f[i, NF_E]
-            if e != 0.0:
-                f[dof[i, 2]] -= node_f[i, NF_M] * g * e * W[i, _CE]
     support_and_mesh_forces(t, q, qd, P, f, mo)
 
 
@@ -269,8 +298,8 @@ def _nodal_accelerations(t, qd, f, P, W, acc):
             acc[it] = 0.0 if i == held else f[it] / J - alpha
 
 
-@njit(cache=True, inline="always", error_model="numpy", nogil=True)
-def _general_accelerations(t, qd, f, P, W, acc):
+@njit(cache=True, error_model="numpy", nogil=True)
+def _general_accelerations(f, node_f, dof, par_i, sv, ecc, acc_nom, mp, mc, mv, zx, zy, zt, mee, cap, W, acc):
     """(M0 + eccentric couplings) qdd = f - M a_nominal + centrifugal terms, by Woodbury.
 
     M = M0 + E D E^T with, per eccentric node a, the columns e_theta and
@@ -279,15 +308,12 @@ def _general_accelerations(t, qd, f, P, W, acc):
     columns ``zx, zy, zt`` combined with the current angles). The held DOF is constrained
     in M0^-1 and left out of E.
     """
-    node_f = P.node_f
-    dof = P.dof
-    sv = P.sv
     nd = f.shape[0]
     for r in range(nd):
-        sv[r, 3] = f[r] - P.acc_nom[r]
-    ne = P.ecc.shape[0]
+        sv[r, 3] = f[r] - acc_nom[r]
+    ne = ecc.shape[0]
     for a in range(ne):
-        i = P.ecc[a]
+        i = ecc[a]
         m = node_f[i, NF_M]
         e = node_f[i, NF_E]
         alpha = node_f[i, NF_ALPHA]
@@ -298,26 +324,23 @@ def _general_accelerations(t, qd, f, P, W, acc):
         sv[dof[i, 0], 3] += mew2 * ca + m * e * alpha * sa
         sv[dof[i, 1], 3] += mew2 * sa - m * e * alpha * ca
         sv[dof[i, 2], 3] -= m * e * e * alpha
-    held = P.par_i[PI_HELD]
+    held = par_i[PI_HELD]
     if held >= 0:
         sv[dof[held, 2], 3] = 0.0
-    mp, mc, mv = P.mp, P.mc, P.mv
     for r in range(nd):
         s = 0.0
         for k in range(mp[r], mp[r + 1]):
             s += mv[k] * sv[mc[k], 3]
         acc[r] = s
     if ne > 0:
-        cap = P.cap
-        mee = P.mee
         n2 = 2 * ne
         for a in range(ne):
-            i = P.ecc[a]
+            i = ecc[a]
             mea = node_f[i, NF_M] * node_f[i, NF_E]
             sa = W[i, _SE]
             ca = W[i, _CE]
             for b in range(ne):
-                j = P.ecc[b]
+                j = ecc[b]
                 meb = node_f[j, NF_M] * node_f[j, NF_E]
                 sb = W[j, _SE]
                 cb = W[j, _CE]
@@ -359,25 +382,26 @@ def _general_accelerations(t, qd, f, P, W, acc):
                 s -= cap[a, c] * cap[c, n2]
             cap[a, n2] = s / cap[a, a]
         for a in range(ne):
-            i = P.ecc[a]
+            i = ecc[a]
             wt = cap[a, n2]
             wu = cap[ne + a, n2] * node_f[i, NF_M] * node_f[i, NF_E]
             cx = -wu * W[i, _SE]
             cy = wu * W[i, _CE]
             for r in range(nd):
-                acc[r] -= wt * P.zt[r, a] + cx * P.zx[r, a] + cy * P.zy[r, a]
+                acc[r] -= wt * zt[r, a] + cx * zx[r, a] + cy * zy[r, a]
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def accelerations(t, qd, f, P, W, acc):
     """Accelerations from the forces ``f`` of :func:`forces` at the same state (module docstring)."""
-    if P.par_i[PI_MASS] == MASS_NODAL:
+    if P.mass_kind.ndim == 1:
         _nodal_accelerations(t, qd, f, P, W, acc)
     else:
-        _general_accelerations(t, qd, f, P, W, acc)
+        _general_accelerations(f, P.node_f, P.dof, P.par_i, P.sv, P.ecc, P.acc_nom, P.mp, P.mc, P.mv, P.zx, P.zy,
+                               P.zt, P.mee, P.cap, W, acc)  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def rhs(t, y, dy, P, W, f, mo):
     """dy/dt of the first-order state y = [q, qd]."""
     nd = y.shape[0] // 2
@@ -389,7 +413,7 @@ def rhs(t, y, dy, P, W, f, mo):
     accelerations(t, qd, f, P, W, dy[nd:])
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
     """Write sample ``k`` from the state and the mesh outputs ``mo`` of an evaluation at that state."""
     nd = y.shape[0] // 2
@@ -417,7 +441,7 @@ def record(t, y, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity
 
 
 # ---------------------------------------------------------------------- what the solvers see of the meshes
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def next_switch_time(t, y, P):
     """Earliest predicted stiffness switch of any mesh after ``t`` (s); +inf if none."""
     nd = y.shape[0] // 2
@@ -429,7 +453,7 @@ def next_switch_time(t, y, P):
     return ts
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def hold_stiffness(t, y, P, h, used):
     """Hold each mesh's stiffness at its predicted value over [t, t + h].
 
@@ -447,14 +471,14 @@ def hold_stiffness(t, y, P, h, used):
     return changed
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def release_stiffness(P):
     """Let the mesh position decide the stiffness again."""
     for m in range(P.mesh_i.shape[0]):
         P.mesh_mode[m] = MODE_AUTO
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def state_ok(y, P, limit):
     """False if any DOF is not finite or a translation exceeds ``limit`` (m)."""
     for i in range(y.shape[0]):

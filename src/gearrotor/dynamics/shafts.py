@@ -34,7 +34,7 @@ the lumped polar inertias).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -74,7 +74,12 @@ class ShaftBlock:
     idx : (n,) int array
         Global DOF index of each row/column of the block.
     K, C, G, M : (n, n) arrays
-        Stiffness, damping, gyroscopic matrix per unit speed, healthy mass.
+        Stiffness and damping beyond the springs, gyroscopic matrix per unit speed, healthy
+        mass.
+    springs : (n_spr, 2) int array and spring_f : (n_spr, 2) float array
+        Two-DOF springs with dampers (global DOF a, b; k, c): f_a = k (w_b - w_a) +
+        c (w_b' - w_a'), f_b = -f_a. The block's full stiffness and damping are K, C plus
+        these.
     seg_lat_dofs : (n_seg, 8) int array
         Per segment, the global lateral DOF of its bending stiffness ``seg_lat_k``.
     seg_lat_k : (n_seg, 8, 8) array
@@ -93,8 +98,9 @@ class ShaftBlock:
     seg_lat_dofs: np.ndarray
     seg_lat_k: np.ndarray
     seg_f: np.ndarray
+    springs: np.ndarray
+    spring_f: np.ndarray
     beta: float = 0.0
-    extra: dict = field(default_factory=dict)
 
 
 def _segment_springs(shaft: Shaft, m: np.ndarray, J: np.ndarray) -> np.ndarray:
@@ -112,11 +118,8 @@ def _segment_springs(shaft: Shaft, m: np.ndarray, J: np.ndarray) -> np.ndarray:
     return np.array(rows, dtype=float).reshape(-1, 4)
 
 
-def _add2(A: np.ndarray, a: int, b: int, val: float) -> None:
-    A[a, a] += val
-    A[b, b] += val
-    A[a, b] -= val
-    A[b, a] -= val
+def _spring_arrays(springs: list, spring_f: list) -> tuple[np.ndarray, np.ndarray]:
+    return (np.array(springs, dtype=np.int64).reshape(-1, 2), np.array(spring_f, dtype=float).reshape(-1, 2))
 
 
 def chain_block(shaft: Shaft, dof: np.ndarray, m: np.ndarray, J: np.ndarray) -> ShaftBlock:
@@ -141,17 +144,18 @@ def chain_block(shaft: Shaft, dof: np.ndarray, m: np.ndarray, J: np.ndarray) -> 
     seg_f = _segment_springs(shaft, m, J)
     seg_dofs = np.zeros((n - 1, 8), dtype=np.int64)
     seg_k = np.zeros((n - 1, 8, 8))
+    springs, spring_f = [], []
     for s, (k_lat, k_tor, c_lat, c_tor) in enumerate(seg_f):
         a, b = s, s + 1
         for c in (0, 1):
-            _add2(K, 3 * a + c, 3 * b + c, k_lat)
-            _add2(C, 3 * a + c, 3 * b + c, c_lat)
+            springs.append((dof[a, c], dof[b, c]))
+            spring_f.append((k_lat, c_lat))
             seg_k[s, c, c] = seg_k[s, c + 2, c + 2] = k_lat
             seg_k[s, c, c + 2] = seg_k[s, c + 2, c] = -k_lat
-        _add2(K, 3 * a + 2, 3 * b + 2, k_tor)
-        _add2(C, 3 * a + 2, 3 * b + 2, c_tor)
+        springs.append((dof[a, 2], dof[b, 2]))
+        spring_f.append((k_tor, c_tor))
         seg_dofs[s, :4] = [dof[a, 0], dof[a, 1], dof[b, 0], dof[b, 1]]
-    return ShaftBlock(idx, K, C, G, M, seg_dofs, seg_k, seg_f)
+    return ShaftBlock(idx, K, C, G, M, seg_dofs, seg_k, seg_f, *_spring_arrays(springs, spring_f))
 
 
 def _omega1(Kl: np.ndarray, Ml: np.ndarray) -> float:
@@ -227,7 +231,7 @@ def beam_block(
             G[py, px] -= a.polar
         M[th, th] += torsion_inertia[j]
     Kb = np.zeros_like(K)
-    Kb[np.ix_(lat, lat)] = K[np.ix_(lat, lat)]
+    Kb[np.ix_(lat, lat)] = K[np.ix_(lat, lat)]  # bending only: torsion G I_p / l goes to the springs
     C = np.zeros_like(K)
     beta = 0.0
     lam = shaft.damping_coefficient
@@ -247,15 +251,15 @@ def beam_block(
     seg_dofs = np.zeros((n - 1, 8), dtype=np.int64)
     seg_k = np.zeros((n - 1, 8, 8))
     el = np.array([0, 1, 2, 3, 5, 6, 7, 8])  # the element's lateral DOF (torsion 4, 9 left out)
+    springs = [(dof[j, 2], dof[j + 1, 2]) for j in range(n - 1)]
+    spring_f = [(seg_f[j, 1], seg_f[j, 3]) for j in range(n - 1)]
     for j in range(n - 1):
-        th_a, th_b = fe.dof[j, THETA], fe.dof[j + 1, THETA]
-        _add2(C, th_a, th_b, seg_f[j, 3])
         loc = np.concatenate([fe.dof[j, [UX, PSIX, UY, PSIY]], fe.dof[j + 1, [UX, PSIX, UY, PSIY]]])
         ke = element_stiffness(shaft.segment_lengths[j], shaft.outer_diameters[j], shaft.inner_diameters[j],
                                shaft.material, model)  # fmt: skip
         seg_dofs[j] = gidx[loc]
         seg_k[j] = ke[np.ix_(el, el)]
-    return ShaftBlock(gidx, K, C, G, M, seg_dofs, seg_k, seg_f, beta)
+    return ShaftBlock(gidx, Kb, C, G, M, seg_dofs, seg_k, seg_f, *_spring_arrays(springs, spring_f), beta)
 
 
 __all__ = ["Attachment", "BEAM_MODELS", "ShaftBlock", "beam_block", "beam_model", "chain_block"]

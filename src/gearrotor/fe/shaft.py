@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..model.bow import bow_shape
+from ..model.bow import bend_profile, bow_shape
 from ..model.elements import Bow, Shaft
 from ..model.system import System
 from .beam import (
@@ -262,22 +262,7 @@ def bow_dofs(system: System, bow: Bow, fe: ShaftMatrices | None = None) -> np.nd
         raise ValueError(f"the FE model does not match the nodes of shaft {bow.shaft!r}")
     out = np.zeros((z.shape[0], N_NODE_DOF))
     if bow.shape in ("single-bend", "double-bend"):
-        brg = sorted(b.node - first for b in system.bearings if first <= b.node < first + shaft.n_nodes)
-        if len(brg) < 2:
-            raise ValueError(f"shape {bow.shape!r} needs two bearings on shaft {bow.shaft!r}")
-        z0, z1 = z_shaft[brg[0]], z_shaft[brg[-1]]
-        n_half = 1 if bow.shape == "single-bend" else 2
-        xi_nodes = (z_shaft - z0) / (z1 - z0)
-        inside_nodes = (xi_nodes >= 0) & (xi_nodes <= 1)
-        peak = np.max(np.abs(np.where(inside_nodes, np.sin(n_half * math.pi * np.clip(xi_nodes, 0, 1)), 0.0)))
-        if peak == 0:
-            return out.reshape(-1)
-        c = bow.magnitude / peak
-        tol = 1e-12 * (z1 - z0)
-        xi = (z - z0) / (z1 - z0)
-        inside = (z >= z0 - tol) & (z <= z1 + tol)
-        rho = np.where(inside, c * np.sin(n_half * math.pi * xi), 0.0)
-        slope = np.where(inside, c * n_half * math.pi / (z1 - z0) * np.cos(n_half * math.pi * xi), 0.0)
+        rho, slope = bend_profile(system, bow, z)
         cpsi, spsi = math.cos(bow.phase), math.sin(bow.phase)
         out[:, UX], out[:, UY] = rho * cpsi, rho * spsi
         out[:, PSIX], out[:, PSIY] = slope * cpsi, slope * spsi

@@ -222,9 +222,12 @@ class System:
     def validate(self) -> "System":
         """Check the system; raise :class:`ConfigError` naming the first wrong field.
 
-        Returns the system itself, so that ``System(...).validate()`` chains.
+        Returns the system itself, so that ``System(...).validate()`` chains. A system is
+        checked once (it is immutable).
         """
-        _validate(self)
+        if not self.__dict__.get("_validated"):
+            _validate(self)
+            self.__dict__["_validated"] = True
         return self
 
 

@@ -5,35 +5,20 @@ loses RK4's order (its error is O(dt^2) per jump). With ``locate=True`` the step
 the predicted switch time (from the current angle and speed of gear a) and the stiffness is
 held at the value of each part while RK4 integrates it, so the jumps cost no accuracy; a step
 without a switch is an ordinary RK4 step.
+
+The four stages run in one loop with a single (inlined) call of the right-hand side.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from numba import njit
 
 from ..dynamics.kernel import hold_stiffness, next_switch_time, record_from, release_stiffness, rhs, state_ok
 
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def _rk4(t, y, h, P, W, f, mo, k1, k2, k3, k4, yt):
-    """One RK4 step of length h from (t, y), k1 = f(t, y) already evaluated; y updated in place."""
-    n = y.shape[0]
-    h2 = 0.5 * h
-    for i in range(n):
-        yt[i] = y[i] + h2 * k1[i]
-    rhs(t + h2, yt, k2, P, W, f, mo)
-    for i in range(n):
-        yt[i] = y[i] + h2 * k2[i]
-    rhs(t + h2, yt, k3, P, W, f, mo)
-    for i in range(n):
-        yt[i] = y[i] + h * k3[i]
-    rhs(t + h, yt, k4, P, W, f, mo)
-    h6 = h / 6.0
-    for i in range(n):
-        y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+#: Stage nodes c_s and the weight of the previous stage in its input, a_s (classical RK4).
+C = np.array([0.0, 0.5, 0.5, 1.0])
+WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -47,10 +32,7 @@ def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh
     became invalid.
     """
     n = y.shape[0]
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
+    ks = np.empty((4, n))
     yt = np.empty(n)
     used = np.zeros(P.mesh_i.shape[0], dtype=np.int64)
     tiny = 1e-9 * dt
@@ -67,11 +49,21 @@ def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh
                     if t + tiny < ts < t_end - tiny:
                         h = ts - t
                     hold_stiffness(t, y, P, h, used)
-                rhs(t, y, k1, P, W, f, mo)
+                for s in range(4):
+                    if s == 0:
+                        for i in range(n):
+                            yt[i] = y[i]
+                    else:
+                        a = C[s] * h
+                        for i in range(n):
+                            yt[i] = y[i] + a * ks[s - 1, i]
+                    rhs(t + C[s] * h, yt, ks[s], P, W, f, mo)
+                    if s == 0 and first and j == 0 and record_on:
+                        record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity)
                 stats[2] += 4
-                if first and j == 0 and record_on:
-                    record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity)
-                _rk4(t, y, h, P, W, f, mo, k1, k2, k3, k4, yt)
+                for i in range(n):
+                    y[i] += h * (WEIGHTS[0] * ks[0, i] + WEIGHTS[1] * ks[1, i] + WEIGHTS[2] * ks[2, i]
+                                 + WEIGHTS[3] * ks[3, i])  # fmt: skip
                 if h < t_end - t:
                     t = t + h
                     first = False
