@@ -56,6 +56,7 @@ from ..fe.beam import (
     UX,
     UY,
     BeamModel,
+    beam_model,
     element_stiffness,
 )
 from ..fe.shaft import assemble_shaft, bow_dofs
@@ -225,9 +226,9 @@ def assemble_fe(system: System, base: Assembly) -> FEAssembly:
     # FE shafts: bending (and gyroscopics) from the beam elements
     attached = {}
     for g in system.gears:
-        attached.setdefault(g.node - 1, []).append((g.mass, g.polar_inertia))
+        attached.setdefault(g.node - 1, []).append((g.mass, g.polar_inertia, g.transverse_inertia))
     for dk in system.disks:
-        attached.setdefault(dk.node - 1, []).append((dk.mass, dk.polar_inertia))
+        attached.setdefault(dk.node - 1, []).append((dk.mass, dk.polar_inertia, dk.transverse_inertia))
     beta = {}
     bow0 = np.zeros((n, 4))
     bow0[:, 0] = nf[:, NF_RHO] * nf[:, NF_CPSI]
@@ -236,7 +237,7 @@ def assemble_fe(system: System, base: Assembly) -> FEAssembly:
         if s.model != "fe":
             continue
         f0 = system.shaft_first_node[si] - 1
-        fe = assemble_shaft(s, BEAM_MODELS[s.beam_theory])
+        fe = assemble_shaft(s, beam_model(s))
         lat = np.array([r for r in range(fe.n_dof) if r % 5 != THETA])
         # global index of each FE DOF
         gidx = np.zeros(fe.n_dof, dtype=np.int64)
@@ -253,7 +254,7 @@ def assemble_fe(system: System, base: Assembly) -> FEAssembly:
             row = int(np.nonzero(base.seg_i[:, 0] == f0 + j)[0][0])
             loc = np.concatenate([fe.dof[j, [UX, PSIX, UY, PSIY]], fe.dof[j + 1, [UX, PSIX, UY, PSIY]]])
             ke = element_stiffness(s.segment_lengths[j], s.outer_diameters[j], s.inner_diameters[j], s.material,
-                                   BEAM_MODELS[s.beam_theory])  # fmt: skip
+                                   beam_model(s))  # fmt: skip
             el = np.array([0, 1, 2, 3, 5, 6, 7, 8])  # the element's lateral DOF (torsion 4, 9 left out)
             seg_lat_dofs[row] = gidx[loc]
             seg_lat_k[row] = ke[np.ix_(el, el)]
@@ -261,12 +262,12 @@ def assemble_fe(system: System, base: Assembly) -> FEAssembly:
         Ms[np.ix_(lat, lat)] = fe.M[np.ix_(lat, lat)]
         Gs = fe.G.copy()
         for j in range(s.n_nodes):
-            for mass, ip in attached.get(f0 + j, []):
+            for mass, ip, i_d in attached.get(f0 + j, []):
                 ux, px, uy, py, _ = fe.dof[j]
                 Ms[ux, ux] += mass
                 Ms[uy, uy] += mass
-                Ms[px, px] += ip / 2
-                Ms[py, py] += ip / 2
+                Ms[px, px] += i_d
+                Ms[py, py] += i_d
                 Gs[px, py] += ip
                 Gs[py, px] -= ip
         Kbrg = Kb.copy()

@@ -179,6 +179,33 @@ RAYLEIGH = BeamModel(shear=False)
 #: Neither shear nor rotary inertia (nor shaft gyroscopics).
 EULER_BERNOULLI = BeamModel(shear=False, rotary_inertia=False)
 
+#: The shear coefficients by name (``Shaft.shear_coefficient``).
+SHEAR_COEFFICIENTS = {"hutchinson": hutchinson, "cowper": cowper}
+#: The effects of each ``Shaft.beam_theory``: (shear, rotary inertia).
+THEORY_EFFECTS = {"timoshenko": (True, True), "rayleigh": (False, True), "shear-beam": (True, False),
+                  "euler-bernoulli": (False, False)}  # fmt: skip
+
+
+def beam_model(shaft) -> BeamModel:
+    """The :class:`BeamModel` of a shaft: its ``beam_theory`` with its ``shear_coefficient``.
+
+    Parameters
+    ----------
+    shaft : gearrotor.Shaft
+        ``beam_theory`` one of :data:`THEORY_EFFECTS`; ``shear_coefficient`` ``"hutchinson"``
+        (:func:`hutchinson`, the default), ``"cowper"`` (:func:`cowper`, ROSS's default) or a
+        number kappa > 0 (-) for every element.
+
+    Returns
+    -------
+    BeamModel
+    """
+    shear, rotary = THEORY_EFFECTS[shaft.beam_theory]
+    k = getattr(shaft, "shear_coefficient", "hutchinson")
+    kappa = SHEAR_COEFFICIENTS[k] if isinstance(k, str) else float(k)
+    return BeamModel(shear=shear, rotary_inertia=rotary, shear_coefficient=kappa)
+
+
 
 # ---------------------------------------------------------------------- one plane (w, psi at two nodes)
 def bending_stiffness(ei: float, length: float, phi: float = 0.0) -> np.ndarray:
@@ -376,6 +403,9 @@ __all__ = [
     "UX",
     "UY",
     "BeamModel",
+    "SHEAR_COEFFICIENTS",
+    "THEORY_EFFECTS",
+    "beam_model",
     "bending_stiffness",
     "cowper",
     "element_gyroscopic",

@@ -36,6 +36,8 @@ class Material:
 SHAFT_MODELS = ("chain", "fe")
 BEAM_THEORIES = ("timoshenko", "rayleigh", "shear-beam", "euler-bernoulli")
 FE_DAMPING = ("stiffness", "modal", "none")
+#: Named shear coefficients of the ``fe`` model (:func:`gearrotor.fe.beam.beam_model`); a number is also accepted.
+SHEAR_COEFFICIENTS = ("hutchinson", "cowper")
 
 
 @dataclass(frozen=True)
@@ -74,6 +76,10 @@ class Shaft:
         ``"modal"`` (ratio lambda on every free-free bending mode of the shaft) or ``"none"``.
         Torsion keeps the chain's segment dampers in all three
         (:mod:`gearrotor.dynamics.fe_assembly`).
+    shear_coefficient : str or float
+        For ``fe`` with shear: the shear coefficient kappa of the sections, ``"hutchinson"``
+        (Hutchinson 2001, the default), ``"cowper"`` (Cowper 1966, ROSS's default) or a
+        number > 0 (-) for every element (:func:`gearrotor.fe.beam.beam_model`).
     """
 
     name: str
@@ -85,6 +91,7 @@ class Shaft:
     model: str = "chain"
     beam_theory: str = "timoshenko"
     fe_damping: str = "stiffness"
+    shear_coefficient: str | float = "hutchinson"
 
     @classmethod
     def uniform(
@@ -99,6 +106,7 @@ class Shaft:
         model: str = "chain",
         beam_theory: str = "timoshenko",
         fe_damping: str = "stiffness",
+        shear_coefficient: str | float = "hutchinson",
     ) -> "Shaft":
         """A shaft of ``n_nodes`` nodes and equal segments over ``length`` (m)."""
         n_seg = n_nodes - 1
@@ -112,6 +120,7 @@ class Shaft:
             model=model,
             beam_theory=beam_theory,
             fe_damping=fe_damping,
+            shear_coefficient=shear_coefficient,
         )
 
     @property
@@ -128,6 +137,10 @@ class Shaft:
         return tuple(z)
 
 
+#: What :attr:`Gear.radius` gives.
+RADIUS_TYPES = ("pitch", "base")
+
+
 @dataclass(frozen=True)
 class Gear:
     """A spur gear attached to a node.
@@ -140,8 +153,9 @@ class Gear:
         Global node number (1-based).
     teeth : int
         Number of teeth z.
-    module : float
-        Module m (m).
+    module : float or None
+        Module m (m); ``None`` (or any value) when :attr:`radius` is given: the module is then
+        derived, m = 2 r_p / z.
     pressure_angle : float
         Standard pressure angle alpha0 (rad).
     face_width : float
@@ -150,36 +164,90 @@ class Gear:
         Mass of the gear body m' (kg).
     polar_inertia : float
         Polar moment of inertia of the gear body J' (kg m^2).
+    radius : float or None
+        Instead of the module: the pitch radius r_p or the base radius r_b = r_p cos(alpha0)
+        (m), as :attr:`radius_type` says (ROSS's ``GearElement`` takes either diameter).
+    radius_type : str
+        ``"pitch"`` or ``"base"``: what :attr:`radius` is.
+    diametral_inertia : float or None
+        Diametral (transverse) moment of inertia I_d of the gear body (kg m^2), acting on the
+        tilts of beam shafts; ``None``: J'/2 (a thin disk), see :attr:`transverse_inertia`.
+    material : Material or None
+        Material of the gear body (informative; the mesh stiffness models take their own
+        moduli); ``None`` for unspecified.
     """
 
     name: str
     node: int
     teeth: int
-    module: float
+    module: float | None
     pressure_angle: float
     face_width: float
     mass: float
     polar_inertia: float
+    radius: float | None = None
+    radius_type: str = "pitch"
+    diametral_inertia: float | None = None
+    material: Material | None = None
+
+    def __post_init__(self):
+        if self.radius is not None and isinstance(self.teeth, int) and self.teeth > 0:
+            rp = self.radius / math.cos(self.pressure_angle) if self.radius_type == "base" else self.radius
+            object.__setattr__(self, "module", 2.0 * rp / self.teeth)
 
     @property
     def pitch_radius(self) -> float:
         """Pitch radius (m)."""
+        if self.radius is not None and self.radius_type == "pitch":
+            return self.radius
+        if self.radius is not None and self.radius_type == "base":
+            return self.radius / math.cos(self.pressure_angle)
         return geometry.pitch_radius(self.module, self.teeth)
 
     @property
     def base_radius(self) -> float:
         """Base radius (m)."""
+        if self.radius is not None and self.radius_type == "base":
+            return self.radius
+        if self.radius is not None:
+            return self.radius * math.cos(self.pressure_angle)
         return geometry.base_radius(self.module, self.teeth, self.pressure_angle)
+
+    @property
+    def transverse_inertia(self) -> float:
+        """The diametral inertia used (kg m^2): :attr:`diametral_inertia`, or J'/2 if not given."""
+        return self.polar_inertia / 2.0 if self.diametral_inertia is None else self.diametral_inertia
 
 
 @dataclass(frozen=True)
 class Disk:
-    """A rigid disk (coupling, rotor, pulley) attached to a node: mass (kg), polar inertia (kg m^2)."""
+    """A rigid disk (coupling, rotor, pulley) attached to a node.
+
+    Parameters
+    ----------
+    node : int
+        Global node number.
+    mass : float
+        Mass (kg).
+    polar_inertia : float
+        Polar moment of inertia (kg m^2).
+    name : str
+        Name (optional).
+    diametral_inertia : float or None
+        Diametral moment of inertia I_d (kg m^2), on the tilts of beam shafts; ``None``: the
+        polar inertia / 2 (a thin disk), see :attr:`transverse_inertia`.
+    """
 
     node: int
     mass: float
     polar_inertia: float
     name: str = ""
+    diametral_inertia: float | None = None
+
+    @property
+    def transverse_inertia(self) -> float:
+        """The diametral inertia used (kg m^2): :attr:`diametral_inertia`, or polar/2 if not given."""
+        return self.polar_inertia / 2.0 if self.diametral_inertia is None else self.diametral_inertia
 
 
 @dataclass(frozen=True)
