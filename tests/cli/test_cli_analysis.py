@@ -58,7 +58,8 @@ def test_campbell_of_the_paper_preset(tmp_path):
               "--harmonics", "2")  # fmt: skip
     assert res.exit_code == 0, res.stderr
     freq = pd.read_csv(out / "campbell.csv")
-    assert list(freq.columns) == ["speed_rad_s", "speed_rpm", "mode", "frequency_hz"]
+    assert list(freq.columns) == ["speed_rad_s", "speed_rpm", "mode", "frequency_hz", "damping_ratio", "whirl",
+                                  "damped_frequency_hz", "log_decrement"]  # fmt: skip
     np.testing.assert_allclose(sorted(set(freq["speed_rpm"].round(6))), np.linspace(1000, 6000, 11))
     cross = pd.read_csv(out / "crossings.csv")
     row = cross[(cross.excitation == "f_m") & (cross["mode"] == 2)].iloc[0]

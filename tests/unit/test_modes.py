@@ -266,7 +266,8 @@ def test_campbell_files_and_refusals(tmp_path):
     system = gr.presets.paper(kinematics="linear")
     res = campbell_diagram(system, [gr.rpm(1000), gr.rpm(3000), gr.rpm(6000)])
     df = res.to_dataframe()
-    assert list(df.columns) == ["speed_rad_s", "speed_rpm", "mode", "frequency_hz"] and len(df) == 3 * 59
+    assert list(df.columns) == ["speed_rad_s", "speed_rpm", "mode", "frequency_hz", "damping_ratio", "whirl",
+                                "damped_frequency_hz", "log_decrement"] and len(df) == 3 * 59  # fmt: skip
     back = load(res.save(tmp_path / "c.nc"))
     assert isinstance(back, CampbellResult)
     assert back.crossings.equals(res.crossings)

@@ -1,11 +1,15 @@
 """Campbell (interference) diagram: natural frequencies against the input speed, with the
 excitation orders (mesh frequency and its harmonics, shaft speeds) and their crossings.
 
-Every speed is analysed through :func:`~gearrotor.analysis.modes.modal_analysis` on the system
-with that input speed: with the chain shaft model (no gyroscopic terms) and the healthy
-linearisation the frequencies do not depend on the speed, but a shaft model with gyroscopic
-coupling would change them, and this function would show it unchanged. Modes are numbered in
-ascending frequency at each speed (no tracking through veerings).
+At each speed the linearised system (:func:`gearrotor.dynamics.linear.linearise` at that
+input speed, so that beam shafts carry their gyroscopic term Omega G in C) is analysed by
+:func:`~gearrotor.analysis.damped.linear_modes`: the undamped natural frequencies of
+M q'' + C_g q' + K q = 0 (C_g the gyroscopic part of C) are the diagram's curves, and each
+mode's damped frequency, damping ratio, logarithmic decrement and whirl (forward/backward
+relative to the spin) come from the damped state-space modes paired with it by MAC. Modes are
+tracked from speed to speed by MAC (:func:`~gearrotor.analysis.damped.match`), not by
+ascending order: a curve is one mode through crossings and veerings. With the chain shaft
+model (no gyroscopic terms) the frequencies do not depend on the speed.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from ..errors import ConfigError
 from ..model.system import System
 from ..results.io import atomic_path
 from .base import AnalysisResult
-from .modes import modal_analysis
+from .damped import linear_modes, match, paired
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -34,9 +38,13 @@ RPM = 60.0 / (2 * math.pi)
 class CampbellResult(AnalysisResult):
     """Natural frequencies against input speed, excitation orders and crossings.
 
-    Dataset: ``frequency`` (speed, mode) (Hz) of the elastic modes (numbered as by
-    :func:`~gearrotor.analysis.modes.modal_analysis`, so under the ``torque`` drive law the
-    first elastic mode is mode 2); ``excitation_order``
+    Dataset: ``frequency`` (speed, mode) (Hz), the undamped natural frequency of each elastic
+    mode with the gyroscopic coupling of that speed, the modes numbered at the first speed in
+    ascending frequency as by :func:`~gearrotor.analysis.modes.modal_analysis` (under the
+    ``torque`` drive law the first elastic mode is mode 2) and tracked by MAC; of the damped
+    mode paired with it (NaN where that is overdamped): ``damped_frequency`` (Hz),
+    ``damping_ratio`` (-), ``log_decrement`` (-); ``whirl`` (``"forward"``, ``"backward"``,
+    ``"none"``, ``"torsional"``) and ``whirl_ratio`` (-1..1); ``excitation_order``
     (excitation) (multiples of the input speed), ``excitation_kind`` (``"mesh"`` or
     ``"shaft"``); crossings along dim ``crossing``: ``crossing_speed`` (rad/s),
     ``crossing_frequency`` (Hz), ``crossing_mode``, ``crossing_order``,
@@ -53,13 +61,18 @@ class CampbellResult(AnalysisResult):
         return self.ds["speed"].values
 
     def to_dataframe(self) -> "pd.DataFrame":
-        """Long table: ``speed_rad_s``, ``speed_rpm``, ``mode``, ``frequency_hz``."""
+        """Long table: ``speed_rad_s``, ``speed_rpm``, ``mode``, ``frequency_hz`` (undamped, with
+        gyroscopics), ``damping_ratio``, ``whirl``, ``damped_frequency_hz``, ``log_decrement``."""
         import pandas as pd
 
-        f = self.ds["frequency"]
+        ds = self.ds
+        f = ds["frequency"]
         w, m = np.meshgrid(f["speed"].values, f["mode"].values, indexing="ij")
         return pd.DataFrame({"speed_rad_s": w.ravel(), "speed_rpm": w.ravel() * RPM, "mode": m.ravel(),
-                             "frequency_hz": f.values.ravel()})  # fmt: skip
+                             "frequency_hz": f.values.ravel(), "damping_ratio": ds["damping_ratio"].values.ravel(),
+                             "whirl": ds["whirl"].values.astype(str).ravel(),
+                             "damped_frequency_hz": ds["damped_frequency"].values.ravel(),
+                             "log_decrement": ds["log_decrement"].values.ravel()})  # fmt: skip
 
     @property
     def crossings(self) -> "pd.DataFrame":
@@ -136,19 +149,16 @@ def campbell_diagram(system: System, speeds: Sequence[float], *, mesh_harmonics:
     if mesh_harmonics < 0:
         raise ConfigError("mesh_harmonics", f"must be >= 0, got {mesh_harmonics!r}")
     system = system.validate()
-    freqs, numbers = [], None
-    for w in speeds:
-        res = modal_analysis(replace(system, drive=replace(system.drive, input_speed=float(w))))
-        elastic = res.ds["rigid_body"].values == 0
-        freqs.append(res.ds["frequency"].values[elastic])
-        numbers = res.ds["mode"].values[elastic] if numbers is None else numbers
-    n = min(len(f) for f in freqs)
-    F = np.array([f[:n] for f in freqs])
-    numbers = numbers[:n]
+    F, extra, numbers = _tracked(system, speeds)
     exc = excitation_orders(system, mesh_harmonics, shaft_orders)
     rows = _crossings(speeds, F, numbers, exc)
     data = {
-        "frequency": (("speed", "mode"), F, {"units": "Hz", "long_name": "natural frequency of the elastic modes"}),
+        "frequency": (("speed", "mode"), F, {"units": "Hz", "long_name": "undamped natural frequency, gyroscopics included"}),
+        "damped_frequency": (("speed", "mode"), extra["frequency"], {"units": "Hz", "long_name": "damped natural frequency"}),
+        "damping_ratio": (("speed", "mode"), extra["damping_ratio"], {"units": "1"}),
+        "log_decrement": (("speed", "mode"), extra["log_decrement"], {"units": "1", "long_name": "logarithmic decrement"}),
+        "whirl": (("speed", "mode"), extra["whirl"], {"long_name": "whirl relative to the spin"}),
+        "whirl_ratio": (("speed", "mode"), extra["whirl_ratio"], {"units": "1", "long_name": "+1: circular forward whirl"}),
         "excitation_order": (("excitation",), np.array([e[2] for e in exc]),
                              {"units": "1", "long_name": "excitation frequency / input shaft frequency"}),  # fmt: skip
         "excitation_kind": (("excitation",), np.array([e[1] for e in exc], dtype=object)),
@@ -160,7 +170,7 @@ def campbell_diagram(system: System, speeds: Sequence[float], *, mesh_harmonics:
     }
     coords = {
         "speed": ("speed", speeds, {"units": "rad/s", "long_name": "input shaft speed"}),
-        "mode": ("mode", numbers, {"long_name": "mode number (as in modal_analysis), ascending frequency"}),
+        "mode": ("mode", numbers, {"long_name": "mode number (as in modal_analysis at the first speed), tracked by MAC"}),
         "excitation": ("excitation", np.array([e[0] for e in exc], dtype=object)),
         "crossing": ("crossing", np.arange(len(rows))),
     }
@@ -171,6 +181,37 @@ def campbell_diagram(system: System, speeds: Sequence[float], *, mesh_harmonics:
              "config": dumps(system), "input_speed": system.drive.input_speed,
              "kinematics": ",".join(m.kinematics for m in system.meshes)}  # fmt: skip
     return CampbellResult(xr.Dataset(data, coords=coords, attrs=attrs))
+
+
+def _tracked(system: System, speeds: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray]:
+    """Per speed the modes of :func:`~gearrotor.analysis.damped.linear_modes`, ordered so that
+    column j is the mode that continues column j of the previous speed (MAC on the undamped
+    gyroscopic shapes, M-weighted; ties between equal MAC broken by frequency)."""
+    F, cols, prev, numbers = [], {k: [] for k in ("frequency", "damping_ratio", "log_decrement", "whirl", "whirl_ratio")}, None, None
+    n = None
+    for w in speeds:
+        lm = linear_modes(replace(system, drive=replace(system.drive, input_speed=float(w))))
+        v = paired(lm)
+        f = v["undamped_frequency"]
+        shapes = lm.undamped.shapes
+        if prev is None:
+            n = f.size
+            order = np.arange(n)
+            numbers = np.arange(lm.undamped.n_rigid + 1, lm.undamped.n_rigid + 1 + n)
+        else:
+            n = min(n, f.size)
+            order = match(prev[0][:, :n], shapes, lm.M, prev[1][:n], f)[:n]
+        order = order[:n]
+        prev = (shapes[:, order], f[order])
+        F.append(f[order])
+        for k in ("frequency", "damping_ratio", "log_decrement"):
+            cols[k].append(v[k][order])
+        cols["whirl"].append(np.array(lm.whirl, dtype=object)[order])
+        cols["whirl_ratio"].append(lm.whirl_ratio[order])
+    F = np.array([f[:n] for f in F])
+    extra = {k: np.array([c[:n] for c in val]) for k, val in cols.items()}
+    extra["whirl"] = extra["whirl"].astype(object)
+    return F, extra, numbers[:n]
 
 
 def _crossings(speeds: np.ndarray, F: np.ndarray, numbers: np.ndarray, exc) -> list[tuple]:

@@ -93,7 +93,7 @@ def mode_shapes(result: "ModalResult", modes: int | Sequence[int] | None = None,
 
 def campbell(result: "CampbellResult", ax=None, f_max: float | None = None, label_crossings: bool = True):
     """Campbell diagram: natural frequencies (Hz) against input speed (rpm), numbered at the
-    right, the excitation orders (mesh harmonics solid, shaft orders dotted), their crossings
+    right (forward whirl solid blue, backward dashed red, torsional or planar modes grey), the excitation orders (mesh harmonics solid, shaft orders dotted), their crossings
     (marked with the mode number) and the system's speed.
 
     ``f_max`` (Hz) limits the frequency axis; default 1.1 times the highest excitation
@@ -107,9 +107,25 @@ def campbell(result: "CampbellResult", ax=None, f_max: float | None = None, labe
     orders = ds["excitation_order"].values
     f_top = float(np.max(orders) * w[-1] / (2 * np.pi))
     f_max = f_max or 1.1 * f_top
+    from matplotlib.collections import LineCollection
+
+    whirl = ds["whirl"].values.astype(str) if "whirl" in ds else np.full(F.shape, "none")
+    styles = {"forward": dict(color="tab:blue", lw=1.1, linestyles="solid"),
+              "backward": dict(color="tab:red", lw=1.1, linestyles="dashed"),
+              "other": dict(color="0.25", lw=0.9, linestyles="solid")}  # fmt: skip
+    segments = {k: [] for k in styles}
+    for m in range(F.shape[1]):
+        if np.min(F[:, m]) > f_max:
+            continue
+        for i in range(len(rpm) - 1):
+            lab = whirl[i + 1, m] if whirl[i + 1, m] in ("forward", "backward") else "other"
+            segments[lab].append([(rpm[i], F[i, m]), (rpm[i + 1], F[i + 1, m])])
+    for lab, segs in segments.items():
+        if segs:
+            label = {"forward": "forward whirl", "backward": "backward whirl", "other": "torsional / planar"}[lab]
+            ax.add_collection(LineCollection(segs, label=label, **styles[lab]))
     for m, number in enumerate(ds["mode"].values):
         if np.min(F[:, m]) <= f_max:
-            ax.plot(rpm, F[:, m], color="0.25", lw=0.9)
             if F[-1, m] <= f_max:
                 ax.annotate(str(int(number)), (rpm[-1], F[-1, m]), fontsize=6, color="0.25", va="center",
                             xytext=(2, 0), textcoords="offset points", annotation_clip=False)  # fmt: skip
