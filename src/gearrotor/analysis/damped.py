@@ -19,7 +19,9 @@ pair, Im lambda > 0; rigid-body and overdamped real eigenvalues are no mode here
   ratio w = sum_i s_i m_i 2 Im(X_i conj Y_i) / sum_i m_i (|X_i|^2 + |Y_i|^2) lies in [-1, 1]
   (+1: circular forward whirl). Label ``"forward"`` (w > 0), ``"backward"`` (w < 0),
   ``"none"`` (|w| < :data:`PLANAR_TOLERANCE`: a line orbit) or ``"torsional"`` (the lateral
-  translations carry less than :data:`TORSIONAL_TOLERANCE` of the diagonal kinetic energy).
+  translations and slopes carry less than :data:`TORSIONAL_TOLERANCE` of the diagonal kinetic
+  energy). The slopes psi_x = du_x/dz, psi_y = du_y/dz of beam shafts count like the
+  translations (same sense of rotation).
 
 The *undamped* gyroscopic modes are those of M q'' + C_g q' + K_s q = 0 with C_g = (C - C^T)/2
 the gyroscopic part (the damping of the bearings, shafts and meshes is symmetric) and
@@ -49,8 +51,11 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from ..model.system import System
 
-#: A state eigenvalue is rigid-body when |lambda| is below this fraction of the largest |lambda|.
-ZERO_TOLERANCE = 1e-7
+#: A state eigenvalue is rigid-body (the free rotation of the gear train) when |lambda| is below
+#: this (rad/s, 0.16 Hz): the finite-difference linearisation leaves the rigid-body eigenvalues
+#: at 1e-4..0.1 rad/s (0.065 rad/s for ``paper-fe`` without its damping), and no machine mode
+#: lies this low. A threshold relative to the largest |lambda| fails on light, fine meshes.
+ZERO_TOLERANCE = 1.0
 #: |whirl ratio| below this: the orbit is a line (label ``"none"``).
 PLANAR_TOLERANCE = 1e-3
 #: Share of the (diagonal) kinetic energy in the lateral translations below which a mode is ``"torsional"``.
@@ -127,8 +132,7 @@ def complex_modes(M: np.ndarray, C: np.ndarray, K: np.ndarray, held_dof: int = -
     A[n:, :n] = -np.linalg.solve(Mk, Kk)
     A[n:, n:] = -np.linalg.solve(Mk, Ck)
     lam, V = scipy.linalg.eig(A)
-    scale = max(float(np.max(np.abs(lam))), 1e-300)
-    zero = np.abs(lam) <= ZERO_TOLERANCE * scale
+    zero = np.abs(lam) <= ZERO_TOLERANCE
     real = ~zero & (np.abs(lam.imag) <= 1e-9 * np.abs(lam))
     osc = ~zero & ~real & (lam.imag > 0)
     lam, V = lam[osc], V[:n, osc]
@@ -196,7 +200,8 @@ def match(A: np.ndarray, B: np.ndarray, M: np.ndarray | None = None, fa=None, fb
     return out
 
 
-def whirl(shapes: np.ndarray, M: np.ndarray, dof: np.ndarray, spin: np.ndarray) -> tuple[np.ndarray, list[str]]:
+def whirl(shapes: np.ndarray, M: np.ndarray, dof: np.ndarray, spin: np.ndarray,
+          tilt: np.ndarray | None = None) -> tuple[np.ndarray, list[str]]:  # fmt: skip
     """Whirl ratio and label of each complex shape (see the module docstring).
 
     Parameters
@@ -209,6 +214,11 @@ def whirl(shapes: np.ndarray, M: np.ndarray, dof: np.ndarray, spin: np.ndarray) 
         Indices of x, y, theta of each node.
     spin : (n_nodes,) array
         Sign (or speed) of the spin of each node's shaft; its sign is used.
+    tilt : (n_nodes, 2) int array, optional
+        Indices of the slopes psi_x = du_x/dz, psi_y = du_y/dz of each node (-1 on chain
+        nodes): their orbit turns with the same sense as the translations' and counts
+        alike (weighted by the diagonal of M there), so that a conical mode of a disk is
+        not mistaken for a torsional one.
 
     Returns
     -------
@@ -218,9 +228,16 @@ def whirl(shapes: np.ndarray, M: np.ndarray, dof: np.ndarray, spin: np.ndarray) 
         ``"forward"``, ``"backward"``, ``"none"`` or ``"torsional"``.
     """
     m = np.diag(M)
-    X, Y = shapes[dof[:, 0]], shapes[dof[:, 1]]
-    mx, my = m[dof[:, 0]][:, None], m[dof[:, 1]][:, None]
-    s = np.sign(np.asarray(spin, dtype=float))[:, None]
+    s = np.sign(np.asarray(spin, dtype=float))
+    pairs = [(dof[:, 0], dof[:, 1], s)]
+    if tilt is not None:
+        on = tilt[:, 0] >= 0
+        pairs.append((tilt[on, 0], tilt[on, 1], s[on]))
+    ix = np.concatenate([p[0] for p in pairs])
+    iy = np.concatenate([p[1] for p in pairs])
+    s = np.concatenate([p[2] for p in pairs])[:, None]
+    X, Y = shapes[ix], shapes[iy]
+    mx, my = m[ix][:, None], m[iy][:, None]
     lateral = (mx * np.abs(X) ** 2 + my * np.abs(Y) ** 2).sum(axis=0)
     total = (m[:, None] * np.abs(shapes) ** 2).sum(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -288,7 +305,7 @@ def linear_modes(system: "System", q0: np.ndarray | None = None) -> LinearModes:
     shapes = np.where(partner[None, :] >= 0, dm.shapes[:, np.maximum(partner, 0)], um.shapes)
     speeds = system.shaft_speeds
     spin = np.array([speeds[system.shaft_of_node(i + 1)] for i in range(system.n_nodes)])
-    ratio, labels = whirl(shapes, M, asm.dof, spin)
+    ratio, labels = whirl(shapes, M, asm.dof, spin, getattr(asm, "tilt", None))
     return LinearModes(M, dm, um, partner, ratio, labels, np.asarray(asm.dof))
 
 
