@@ -28,6 +28,7 @@ from ..model.elements import (
     BEAM_THEORIES,
     FE_DAMPING,
     SHAFT_MODELS,
+    SHEAR_COEFFICIENTS,
     Material,
     Mesh,
     Shaft,
@@ -156,30 +157,69 @@ def _shaft(t: _Table) -> Shaft:
     d = t.quantities("outer_diameter", "length", ns)
     di = t.quantities("inner_diameter", "length", ns, 0.0)
     lam = t.quantity("damping_coefficient", "dimensionless", 0.025)
-    m = _Table(t.raw("material", {}), t.field("material"))
+    mat = _material(_Table(t.raw("material", {}), t.field("material")))
+    model = t.string("model", "chain", SHAFT_MODELS)
+    theory = t.string("beam_theory", "timoshenko", BEAM_THEORIES)
+    fe_damping = t.string("fe_damping", "stiffness", FE_DAMPING)
+    kappa = _shear_coefficient(t)
+    t.finish()
+    return Shaft(name, lengths, d, di, mat, lam, model=model, beam_theory=theory, fe_damping=fe_damping,
+                 shear_coefficient=kappa)  # fmt: skip
+
+
+def _material(m: _Table) -> Material:
     mat = Material(
         youngs_modulus=m.quantity("youngs_modulus", "pressure", 2.06e11),
         shear_modulus=m.quantity("shear_modulus", "pressure", 7.92e10),
         density=m.quantity("density", "density", 7850.0),
     )
     m.finish()
-    model = t.string("model", "chain", SHAFT_MODELS)
-    theory = t.string("beam_theory", "timoshenko", BEAM_THEORIES)
-    fe_damping = t.string("fe_damping", "stiffness", FE_DAMPING)
-    t.finish()
-    return Shaft(name, lengths, d, di, mat, lam, model=model, beam_theory=theory, fe_damping=fe_damping)
+    return mat
+
+
+def _shear_coefficient(t: _Table) -> str | float:
+    """``shear_coefficient``: "hutchinson" (default), "cowper" or a number kappa > 0."""
+    v = t.raw("shear_coefficient", "hutchinson")
+    if isinstance(v, str):
+        if v not in SHEAR_COEFFICIENTS:
+            raise ConfigError(t.field("shear_coefficient"),
+                              f"unknown value {v!r}; expected one of {list(SHEAR_COEFFICIENTS)} or a number > 0")  # fmt: skip
+        return v
+    k = to_si(v, "dimensionless", t.field("shear_coefficient"))
+    if not (math.isfinite(k) and k > 0):
+        raise ConfigError(t.field("shear_coefficient"), f"must be a number > 0 or a name, got {v!r}")
+    return k
 
 
 def _gear(t: _Table) -> Gear:
+    name, node, teeth = t.string("name"), t.integer("node"), t.integer("teeth")
+    t.known += ["module", "pitch_radius", "base_radius"]
+    given = [k for k in ("module", "pitch_radius", "base_radius") if k in t.data]
+    if len(given) != 1:
+        what = "is missing" if not given else f"is given {len(given)} ways ({', '.join(given)})"
+        raise ConfigError(t.field(given[-1] if given else "module"),
+                          f"{what}: expected {_expected('length')} as exactly one of module, pitch_radius "
+                          "or base_radius")  # fmt: skip
+    module = t.quantity("module", "length") if given[0] == "module" else None
+    radius = None if module is not None else t.quantity(given[0], "length")
+    material = None
+    if "material" in t.data:
+        material = _material(_Table(t.raw("material"), t.field("material")))
+    else:
+        t.known.append("material")
     g = Gear(
-        name=t.string("name"),
-        node=t.integer("node"),
-        teeth=t.integer("teeth"),
-        module=t.quantity("module", "length"),
+        name=name,
+        node=node,
+        teeth=teeth,
+        module=module,
         pressure_angle=t.quantity("pressure_angle", "angle", math.radians(20.0)),
         face_width=t.quantity("face_width", "length"),
         mass=t.quantity("mass", "mass"),
         polar_inertia=t.quantity("polar_inertia", "inertia"),
+        radius=radius,
+        radius_type="base" if given[0] == "base_radius" else "pitch",
+        diametral_inertia=t.quantity("diametral_inertia", "inertia", None),
+        material=material,
     )
     t.finish()
     return g
@@ -187,7 +227,7 @@ def _gear(t: _Table) -> Gear:
 
 def _disk(t: _Table) -> Disk:
     d = Disk(node=t.integer("node"), mass=t.quantity("mass", "mass"), polar_inertia=t.quantity("polar_inertia", "inertia"),
-             name=t.string("name", ""))  # fmt: skip
+             name=t.string("name", ""), diametral_inertia=t.quantity("diametral_inertia", "inertia", None))  # fmt: skip
     t.finish()
     return d
 

@@ -111,19 +111,30 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
               _line("youngs_modulus", s.material.youngs_modulus, "Pa"),
               _line("shear_modulus", s.material.shear_modulus, "Pa"),
               _line("density", s.material.density, "kg/m^3")]  # fmt: skip
-        if (s.model, s.beam_theory, s.fe_damping) != ("chain", "timoshenko", "stiffness"):
+        if (s.model, s.beam_theory, s.fe_damping, s.shear_coefficient) != ("chain", "timoshenko", "stiffness", "hutchinson"):
             L[-4:-4] = [_line("model", s.model, "chain | fe (beam finite elements, 5 DOF per node)"),
                         _line("beam_theory", s.beam_theory, "timoshenko | euler-bernoulli (fe only)"),
-                        _line("fe_damping", s.fe_damping, "stiffness (beta = 2 lambda / omega_1) | modal | none (fe only)")]  # fmt: skip
+                        _line("fe_damping", s.fe_damping, "stiffness (beta = 2 lambda / omega_1) | modal | none (fe only)"),
+                        _line("shear_coefficient", s.shear_coefficient if isinstance(s.shear_coefficient, str)
+                              else float(s.shear_coefficient), "hutchinson | cowper | kappa (fe only)")]  # fmt: skip
     for g in system.gears:
+        size = (_line("module", g.module, "m") if g.radius is None
+                else _line(f"{g.radius_type}_radius", g.radius, "m (instead of module)"))  # fmt: skip
         L += ["", "[[gear]]", _line("name", g.name), _line("node", g.node, "global node number"),
-              _line("teeth", g.teeth), _line("module", g.module, "m"),
+              _line("teeth", g.teeth), size,
               _line("pressure_angle", g.pressure_angle, "rad (20 deg)" if abs(g.pressure_angle - math.radians(20)) < 1e-12 else "rad"),
               _line("face_width", g.face_width, "m"), _line("mass", g.mass, "kg, gear body"),
               _line("polar_inertia", g.polar_inertia, "kg m^2, gear body")]  # fmt: skip
+        if g.diametral_inertia is not None:
+            L.append(_line("diametral_inertia", g.diametral_inertia, "kg m^2, gear body (default polar / 2)"))
+        if g.material is not None:
+            L += ["[gear.material]", _line("youngs_modulus", g.material.youngs_modulus, "Pa"),
+                  _line("shear_modulus", g.material.shear_modulus, "Pa"), _line("density", g.material.density, "kg/m^3")]  # fmt: skip
     for d in system.disks:
         L += ["", "[[disk]]", _line("name", d.name), _line("node", d.node), _line("mass", d.mass, "kg"),
               _line("polar_inertia", d.polar_inertia, "kg m^2")]  # fmt: skip
+        if d.diametral_inertia is not None:
+            L.append(_line("diametral_inertia", d.diametral_inertia, "kg m^2 (default polar / 2)"))
     for b in system.bearings:
         L += ["", "[[bearing]]", _line("node", b.node, "global node number")]
         if b.name:

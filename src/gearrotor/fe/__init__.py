@@ -33,6 +33,9 @@ from .beam import (
     UX,
     UY,
     BeamModel,
+    SHEAR_COEFFICIENTS,
+    THEORY_EFFECTS,
+    beam_model,
     bending_stiffness,
     cowper,
     element_gyroscopic,
@@ -47,7 +50,7 @@ from .beam import (
 from .shaft import ShaftMatrices, add_bearing, add_disk, assemble_shaft, bow_dofs, point_load, rotate_lateral
 
 __all__ = [
-    "EULER_BERNOULLI", "N_NODE_DOF", "PSIX", "PSIY", "RAYLEIGH", "THETA", "TIMOSHENKO", "UX", "UY", "BeamModel",
+    "EULER_BERNOULLI", "N_NODE_DOF", "PSIX", "PSIY", "RAYLEIGH", "THETA", "TIMOSHENKO", "UX", "UY", "BeamModel", "SHEAR_COEFFICIENTS", "THEORY_EFFECTS", "beam_model",
     "BeamModes", "ShaftMatrices", "Support", "add_bearing", "add_disk", "assemble_shaft", "beam_modes",
     "bending_stiffness", "bow_dofs", "cowper", "element_gyroscopic", "element_mass", "element_stiffness",
     "held_dofs", "hutchinson", "point_load", "poisson_ratio", "rotary_mass", "rotate_lateral",
