@@ -437,8 +437,10 @@ def modes(source, out, kinematics, figure_modes):
 def campbell(source, out, kinematics, speeds, harmonics, f_max):
     """Natural frequencies against the input speed, the mesh and shaft orders, and their crossings.
 
-    SOURCE is a configuration file or a preset name. Writes campbell.csv (speed_rad_s,
-    speed_rpm, mode, frequency_hz), crossings.csv (excitation, order, mode, speed, frequency),
+    SOURCE is a configuration file or a preset name. Gyroscopic terms of beam shafts are
+    included and modes are tracked across speeds by MAC. Writes campbell.csv (speed_rad_s,
+    speed_rpm, mode, frequency_hz, damping_ratio, whirl, damped_frequency_hz, log_decrement),
+    crossings.csv (excitation, order, mode, speed, frequency),
     campbell.nc and campbell.png, and prints the crossings below the figure's top frequency.
     """
     import numpy as np
