@@ -25,7 +25,7 @@ import gearrotor as gr
 from gearrotor import fe
 from gearrotor.config import dumps, loads
 from gearrotor.dynamics.assembly import assemble
-from gearrotor.model.system import ModuleMismatchWarning
+from gearrotor.model.checks import ModuleMismatchWarning
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
 from test_ross_geared import rao_system  # noqa: E402
@@ -108,7 +108,7 @@ def round_trip(system: gr.System) -> str:
     return text
 
 
-@pytest.mark.filterwarnings("ignore::gearrotor.model.system.ModuleMismatchWarning")
+@pytest.mark.filterwarnings("ignore::gearrotor.model.checks.ModuleMismatchWarning")
 def test_round_trip_of_the_new_keys():
     text = round_trip(rao_system())  # base radii, diametral inertias, Cowper
     assert 'shear_coefficient = "cowper"' in text and "base_radius = 0.5086" in text

@@ -43,7 +43,7 @@ from gearrotor.analysis.damped import complex_modes, damped_modal_analysis
 from gearrotor.dynamics.assembly import assemble
 from gearrotor.dynamics.linear import linearise, static_equilibrium
 from gearrotor.fe.beam import TORSION, beam_model, element_mass
-from gearrotor.model.system import ModuleMismatchWarning
+from gearrotor.model.checks import ModuleMismatchWarning
 
 TARGET_WD = [73.615, 76.699, 112.051, 112.757]  # rad/s, issue 8
 TARGET_ZETA = [0.00175, 0.00017, 0.00016, 0.00007]  # issue 8, rounded
@@ -121,7 +121,7 @@ def test_damped_frequencies_and_ratios_against_issue_8_and_ross(rao):
     assert list(df["mode"][:4]) == [2, 3, 4, 5]  # mode 1: the free rotation of the gear train
 
 
-@pytest.mark.filterwarnings("ignore::gearrotor.model.system.ModuleMismatchWarning")
+@pytest.mark.filterwarnings("ignore::gearrotor.model.checks.ModuleMismatchWarning")
 def test_consistent_torsional_inertia_is_the_remaining_difference(rao):
     system, df = rao
     asm = assemble(system)

@@ -9,7 +9,6 @@ simulation.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass, replace
 from functools import cached_property
 
@@ -33,18 +32,9 @@ from .elements import (
     BEAM_THEORIES,
     FE_DAMPING,
     SHAFT_MODELS,
-    SHEAR_COEFFICIENTS,
-    RADIUS_TYPES,
     Shaft,
 )
-
-#: Relative module difference of two meshing gears accepted (with a :class:`ModuleMismatchWarning`);
-#: ROSS's ``Mesh`` warns beyond the same 5 % (ross/gear_element.py, ``math.isclose(..., rel_tol=0.05)``).
-MODULE_TOLERANCE = 0.05
-
-
-class ModuleMismatchWarning(UserWarning):
-    """Two meshing gears whose modules differ slightly (within :data:`MODULE_TOLERANCE`)."""
+from .checks import check_modules, check_options
 
 
 @dataclass(frozen=True)
@@ -287,18 +277,12 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
             v = getattr(s, fname)
             if v not in choices:
                 raise ConfigError(f"{p}.{fname}", f"unknown value {v!r}; expected one of {list(choices)}")
-        k = s.shear_coefficient
-        if isinstance(k, str):
-            if k not in SHEAR_COEFFICIENTS:
-                raise ConfigError(f"{p}.shear_coefficient",
-                                  f"unknown value {k!r}; expected one of {list(SHEAR_COEFFICIENTS)} or a number > 0")  # fmt: skip
-        elif isinstance(k, bool) or not isinstance(k, (int, float)) or not (math.isfinite(k) and k > 0):
-            raise ConfigError(f"{p}.shear_coefficient", f"expected {list(SHEAR_COEFFICIENTS)} or a number > 0, got {k!r}")
 
     def check_node(node, field_):
         if not isinstance(node, int) or isinstance(node, bool) or not 1 <= node <= sys.n_nodes:
             raise ConfigError(field_, f"node {node!r} is out of range: expected an integer in 1..{sys.n_nodes}")
 
+    check_options(sys.shafts, sys.gears, sys.disks)
     gnames = [g.name for g in sys.gears]
     if len(set(gnames)) != len(gnames):
         raise ConfigError("gear", f"gear names must be unique, got {gnames}")
@@ -307,13 +291,7 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         check_node(g.node, f"{p}.node")
         if not isinstance(g.teeth, int) or g.teeth < 5:
             raise ConfigError(f"{p}.teeth", f"must be an integer >= 5, got {g.teeth!r}")
-        if g.radius is not None:
-            if g.radius_type not in RADIUS_TYPES:
-                raise ConfigError(f"{p}.radius_type", f"unknown value {g.radius_type!r}; expected one of {list(RADIUS_TYPES)}")
-            _positive(g.radius, f"{p}.{g.radius_type}_radius", "a positive radius in m")
         _positive(g.module, f"{p}.module", "a positive module in m")
-        if g.diametral_inertia is not None:
-            _positive(g.diametral_inertia, f"{p}.diametral_inertia", "an inertia >= 0 in kg m^2", allow_zero=True)
         _positive(g.face_width, f"{p}.face_width", "a positive width in m")
         _positive(g.mass, f"{p}.mass", "a mass >= 0 in kg", allow_zero=True)
         _positive(g.polar_inertia, f"{p}.polar_inertia", "a positive inertia in kg m^2")
@@ -323,8 +301,6 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         check_node(d.node, f"disk[{i}].node")
         _positive(d.mass, f"disk[{i}].mass", "a mass >= 0 in kg", allow_zero=True)
         _positive(d.polar_inertia, f"disk[{i}].polar_inertia", "an inertia >= 0 in kg m^2", allow_zero=True)
-        if d.diametral_inertia is not None:
-            _positive(d.diametral_inertia, f"disk[{i}].diametral_inertia", "an inertia >= 0 in kg m^2", allow_zero=True)
     for i, b in enumerate(sys.bearings):
         check_node(b.node, f"bearing[{i}].node")
         for key in ("kx", "ky", "cx", "cy"):
@@ -371,15 +347,7 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
                 p, f"gears {ga.name!r} (node {ga.node}) and {gb.name!r} (node {gb.node}) are on the same shaft; "
                 "a mesh must join gears on different shafts"
             )
-        if not math.isclose(ga.module, gb.module, rel_tol=MODULE_TOLERANCE):
-            raise ConfigError(
-                p, f"gears {ga.name!r} and {gb.name!r} have different modules ({ga.module:.6g} m, {gb.module:.6g} m); "
-                f"a mesh expects equal modules (within {MODULE_TOLERANCE:.0%}, as ROSS)"
-            )
-        if not math.isclose(ga.module, gb.module, rel_tol=1e-9):
-            warnings.warn(f"{p}: gears {ga.name!r} and {gb.name!r} have slightly different modules "
-                          f"({ga.module:.6g} m, {gb.module:.6g} m, {abs(ga.module / gb.module - 1):.2%}); the mesh "
-                          "uses each gear's own base radius and gear a's base pitch", ModuleMismatchWarning, stacklevel=3)  # fmt: skip
+        check_modules(ga, gb, p)
         if not math.isclose(ga.pressure_angle, gb.pressure_angle, rel_tol=1e-9):
             raise ConfigError(
                 p, f"gears {ga.name!r} and {gb.name!r} have different pressure angles; a mesh expects equal ones"
