@@ -155,6 +155,12 @@ def test_campbell_damping_columns(paper_fe_campbell, tmp_path):
     np.testing.assert_allclose(df.log_decrement, 2 * np.pi * zeta / np.sqrt(1 - zeta**2), rtol=1e-9)
     back = gr.analysis.load(paper_fe_campbell.save(tmp_path / "c.nc"))
     pd.testing.assert_frame_equal(back.to_dataframe(), df)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    ax = paper_fe_campbell.plot(f_max=3000)
+    labels = {c.get_label() for c in ax.collections}
+    assert {"forward whirl", "backward whirl"} <= labels
 
 
 def test_damped_modes_of_the_chain_paper_system():
@@ -166,3 +172,16 @@ def test_damped_modes_of_the_chain_paper_system():
     assert list(dm["mode"]) == list(um["mode"])
     assert set(dm.whirl) <= {"none", "torsional"}
     assert np.all(dm.damping_ratio > 0)
+
+
+def test_damped_modal_result_files(tmp_path):
+    system, _ = disk_on_pinned_shaft(1000.0)
+    res = damped_modal_analysis(system)
+    back = gr.analysis.load(res.save(tmp_path / "d.nc"))
+    assert isinstance(back, gr.analysis.DampedModalResult)
+    pd.testing.assert_frame_equal(back.to_dataframe(), res.to_dataframe())
+    mode = int(res.ds["mode"].values[2])
+    np.testing.assert_array_equal(back.shape(mode), res.shape(mode))
+    assert np.iscomplexobj(res.shape(mode)) and res.shape(mode).shape == (system.n_nodes, 3)
+    res.to_csv(tmp_path / "d.csv")
+    assert list(pd.read_csv(tmp_path / "d.csv").columns)[:3] == ["mode", "undamped_frequency_hz", "frequency_hz"]

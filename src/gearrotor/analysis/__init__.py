@@ -3,8 +3,10 @@
 
 - :func:`modal_analysis` (:mod:`.modes`): natural frequencies, mode shapes and strain-energy
   shares of the linearised healthy system;
-- :func:`campbell_diagram` (:mod:`.campbell`): frequencies against speed, excitation orders and
-  their crossings;
+- :func:`damped_modal_analysis` (:mod:`.damped`): damped complex modes with gyroscopics: damped
+  frequency, damping ratio, logarithmic decrement, forward/backward whirl;
+- :func:`campbell_diagram` (:mod:`.campbell`): frequencies against speed (gyroscopics included,
+  modes tracked by MAC), damping and whirl, excitation orders and their crossings;
 - :mod:`.signals`: amplitude and order spectra, spectrogram, orbit, phase portrait, Poincaré
   section and vibration indicators of a :class:`~gearrotor.results.Result`.
 
@@ -13,6 +15,7 @@
 
 from .base import AnalysisResult, load
 from .campbell import CampbellResult, campbell_diagram
+from .damped import DampedModalResult, damped_modal_analysis
 from .modes import ModalResult, modal_analysis
 from .signals import (
     INDICATORS,
@@ -35,6 +38,7 @@ from .signals import (
 
 __all__ = [
     "AnalysisResult", "load", "ModalResult", "modal_analysis", "CampbellResult", "campbell_diagram",
+    "DampedModalResult", "damped_modal_analysis",
     "SpectrumResult", "OrderSpectrumResult", "SpectrogramResult", "OrbitResult", "PhasePortraitResult",
     "PoincareResult", "IndicatorResult", "amplitude_spectrum", "order_spectrum", "spectrogram", "orbit",
     "phase_portrait", "poincare_section", "indicators", "vibration_indicators", "INDICATORS",

@@ -380,10 +380,9 @@ def damped_modal_analysis(system: "System", q0: np.ndarray | None = None) -> Dam
 
     Parameters
     ----------
-    system : System
-        The model; bow and eccentricity are ignored (the healthy system is linearised).
-    q0 : ndarray, optional
-        Static equilibrium displacements (m, rad); computed when not given.
+    system, q0
+        As for :func:`~gearrotor.analysis.modes.modal_analysis` (the healthy system about its
+        static equilibrium q0 (m, rad), computed when not given).
 
     Returns
     -------
