@@ -15,7 +15,8 @@ Reference numbers (not produced by gearrotor):
   0.05 %), damping ratios 0.00175, 0.00017, 0.00016, 0.00007 (within 2 %);
 - ROSS 2.3.0 (ross-rotordynamics from PyPI), run locally:
   ``two_shaft_rotor_example().run_modal(speed=0, num_modes=60)``, ``.wd`` and
-  ``.damping_ratio`` below. Its first 24 modes are the lateral-torsional ones; the next are
+  ``.damping_ratio`` below; and at speed=100.0 (rad/s, driving rotor), ``.wd`` and the modes
+  ``.whirl_direction()`` calls "Backward", for the gyroscopic terms of both rotors. Its first 24 modes are the lateral-torsional ones; the next are
   axial (undamped, a DOF gearrotor does not have).
 
 Two of issue 8's damping ratios are rounded to one digit beyond the 2 % they are to be met
@@ -56,6 +57,13 @@ ROSS_WD = [73.614961, 76.699154, 112.050652, 112.756885, 150.52434, 236.889423, 
 ROSS_ZETA = [0.0017465, 0.00016545, 0.00015999, 7.263e-05, 0.0089113, 0.018916, 0.0030214, 0.0017611,
              0.010193, 0.0023085, 0.0063386, 0.021455, 0.0040003, 0.0025969, 0.0025899, 0.034114, 0.0276,
              0.0012508, 0.0013637, 0.0050787, 0.002533, 0.00023299, 0.00043908, 0.0011448]  # fmt: skip
+
+#: ROSS 2.3.0, two_shaft_rotor_example().run_modal(speed=100.0, num_modes=60).wd[:24] (rad/s):
+#: the driving rotor at 100 rad/s, the driven one at -100 * 328/23 (ROSS's G of the driven rotor
+#: is scaled by -gear_ratio)
+ROSS_WD_100 = [73.406357, 76.911772, 109.939655, 114.730097, 150.521600, 236.836658, 319.116644, 321.633907, 348.779727, 362.456553, 370.992356, 396.046731, 466.222202, 596.057115, 625.265474, 629.769430, 919.208594, 957.889185, 1048.549568, 1474.311235, 1522.535120, 1599.006634, 1664.599909, 1917.940587]  # fmt: skip
+#: The modes ROSS's .whirl_direction() calls "Backward" (every node whirls backward) in that run
+ROSS_BACKWARD_100 = [2, 7, 9, 13, 17, 21]
 
 
 def rao_system(shear_coefficient: str = "cowper") -> gr.System:
@@ -147,3 +155,26 @@ def test_shear_coefficient_choice_is_visible_in_the_ross_case():
     wd = df.angular_frequency_rad_s.to_numpy()[:4]
     assert np.all(wd > np.array(ROSS_WD[:4]) * (1 + 1e-7))
     np.testing.assert_allclose(wd, TARGET_WD, rtol=5e-4)  # 7e-5 above ROSS: inside the 0.05 % still
+
+
+@pytest.mark.filterwarnings("ignore::gearrotor.model.checks.ModuleMismatchWarning")
+def test_gyroscopic_modes_at_100_rad_s_against_ross():
+    """Two counter-rotating shafts (the driven one 14.3x faster): frequencies, ratios and whirl."""
+    from dataclasses import replace
+
+    from gearrotor.analysis.damped import whirl
+
+    system = rao_system()
+    system = replace(system, drive=replace(system.drive, input_speed=100.0)).validate()
+    lumped = damped_modal_analysis(system).to_dataframe()
+    np.testing.assert_allclose(lumped.angular_frequency_rad_s[:4], ROSS_WD_100[:4], rtol=2e-6)
+    asm = assemble(system)
+    M, C, K = linearise(asm, static_equilibrium(asm))
+    Mc = consistent_torsion(system, M, asm.dof)
+    cm = complex_modes(Mc, C, K, asm.held_dof)
+    np.testing.assert_allclose(cm.damped_frequency[:24], ROSS_WD_100, rtol=1e-8)
+    # the split from rest: 73.615 -> 73.406 and 76.699 -> 76.912 rad/s, 112.05 -> 109.94, 112.76 -> 114.73
+    assert cm.damped_frequency[2] < ROSS_WD[2] and cm.damped_frequency[3] > ROSS_WD[3]
+    spin = [system.shaft_speeds[system.shaft_of_node(i + 1)] for i in range(system.n_nodes)]
+    _, labels = whirl(cm.shapes[:, :24], Mc, asm.dof, np.array(spin), asm.tilt)
+    assert all(labels[i] == "backward" for i in ROSS_BACKWARD_100)
