@@ -184,14 +184,19 @@ def test_shear_coefficient_sets_the_shear_beam_frequencies():
     mat = gr.Material()
     area, inertia = math.pi * d * d / 4, math.pi * d**4 / 64
     pinned = {0: fe.Support.PINNED, -1: fe.Support.PINNED}
-    for kappa_name, kappa in (("cowper", 6 * (1 + NU) / (7 + 6 * NU)), ("hutchinson", 6 * (1 + NU) ** 2 / (7 + 12 * NU + 4 * NU**2)),
-                              (0.6, 0.6)):  # fmt: skip
+    kappas = {"cowper": 6 * (1 + NU) / (7 + 6 * NU), "hutchinson": 6 * (1 + NU) ** 2 / (7 + 12 * NU + 4 * NU**2),
+              0.6: 0.6}  # fmt: skip
+    fem, exact = {}, {}
+    for name, kappa in kappas.items():
         shaft = gr.Shaft.uniform("s", 41, L, d, material=mat, model="fe", beam_theory="shear-beam",
-                                 shear_coefficient=kappa_name)  # fmt: skip
-        f = fe.beam_modes(fe.assemble_shaft(shaft, fe.beam_model(shaft)), pinned).lateral_frequencies[0:6:2]
-        exact = []
-        for n in (1, 2, 3):
-            k = n * math.pi / L
-            w_eb = k * k * math.sqrt(mat.youngs_modulus * inertia / (mat.density * area))
-            exact.append(w_eb / math.sqrt(1 + k * k * mat.youngs_modulus * inertia / (kappa * mat.shear_modulus * area)))
-        np.testing.assert_allclose(f, np.array(exact) / (2 * math.pi), rtol=2e-3)
+                                 shear_coefficient=name)  # fmt: skip
+        fem[name] = fe.beam_modes(fe.assemble_shaft(shaft, fe.beam_model(shaft)), pinned).lateral_frequencies[0:6:2]
+        k = np.arange(1, 4) * math.pi / L
+        w_eb = k * k * math.sqrt(mat.youngs_modulus * inertia / (mat.density * area))
+        exact[name] = w_eb / np.sqrt(1 + k * k * mat.youngs_modulus * inertia / (kappa * mat.shear_modulus * area))
+        np.testing.assert_allclose(fem[name], exact[name] / (2 * math.pi), rtol=2e-3)
+    # the ratio between two coefficients (2.5 to 11 % here) cancels most of the discretisation error
+    for name in ("cowper", 0.6):
+        ratio = fem[name] / fem["hutchinson"]
+        np.testing.assert_allclose(ratio, exact[name] / exact["hutchinson"], rtol=5e-4)
+        assert ratio[2] < 0.99

@@ -16,8 +16,9 @@ Reference numbers (not produced by gearrotor):
 - ROSS 2.3.0 (ross-rotordynamics from PyPI), run locally:
   ``two_shaft_rotor_example().run_modal(speed=0, num_modes=60)``, ``.wd`` and
   ``.damping_ratio`` below; and at speed=100.0 (rad/s, driving rotor), ``.wd`` and the modes
-  ``.whirl_direction()`` calls "Backward", for the gyroscopic terms of both rotors. Its first 24 modes are the lateral-torsional ones; the next are
-  axial (undamped, a DOF gearrotor does not have).
+  ``.whirl_direction()`` calls "Backward", for the gyroscopic terms of both rotors. Its first
+  24 modes are the lateral-torsional ones; the next are axial (undamped, a DOF gearrotor does
+  not have).
 
 Two of issue 8's damping ratios are rounded to one digit beyond the 2 % they are to be met
 with: ROSS's own values are 1.6545e-4 (not 1.7e-4, -2.7 %) and 7.263e-5 (not 7e-5, +3.8 %).
@@ -28,7 +29,8 @@ The one modelling difference is the torsional inertia of the shaft elements: gea
 ``fe_assembly`` lumps half of each element's polar inertia at its end nodes, ROSS uses the
 element's consistent torsional mass rho I_p l / 6 [[2, 1], [1, 2]]. With the lumped inertia
 the four target modes (lateral-dominated) agree with ROSS to 1e-6, the torsion-dominated ones
-are low by 1e-5 to 21 % (the highest, on the 4.24 m and 5 m elements); with the consistent inertia put into M here, every one of the 24 modes agrees to 1e-8.
+are low by 1e-5 to 21 % (the highest, on the 4.24 m and 5 m elements); with the consistent
+inertia put into M here, every one of the 24 modes agrees to 1e-8.
 """
 
 from __future__ import annotations
@@ -61,7 +63,10 @@ ROSS_ZETA = [0.0017465, 0.00016545, 0.00015999, 7.263e-05, 0.0089113, 0.018916, 
 #: ROSS 2.3.0, two_shaft_rotor_example().run_modal(speed=100.0, num_modes=60).wd[:24] (rad/s):
 #: the driving rotor at 100 rad/s, the driven one at -100 * 328/23 (ROSS's G of the driven rotor
 #: is scaled by -gear_ratio)
-ROSS_WD_100 = [73.406357, 76.911772, 109.939655, 114.730097, 150.521600, 236.836658, 319.116644, 321.633907, 348.779727, 362.456553, 370.992356, 396.046731, 466.222202, 596.057115, 625.265474, 629.769430, 919.208594, 957.889185, 1048.549568, 1474.311235, 1522.535120, 1599.006634, 1664.599909, 1917.940587]  # fmt: skip
+ROSS_WD_100 = [73.406357, 76.911772, 109.939655, 114.730097, 150.521600, 236.836658, 319.116644, 321.633907,
+               348.779727, 362.456553, 370.992356, 396.046731, 466.222202, 596.057115, 625.265474,
+               629.769430, 919.208594, 957.889185, 1048.549568, 1474.311235, 1522.535120, 1599.006634,
+               1664.599909, 1917.940587]  # fmt: skip
 #: The modes ROSS's .whirl_direction() calls "Backward" (every node whirls backward) in that run
 ROSS_BACKWARD_100 = [2, 7, 9, 13, 17, 21]
 

@@ -153,12 +153,16 @@ def campbell_diagram(system: System, speeds: Sequence[float], *, mesh_harmonics:
     exc = excitation_orders(system, mesh_harmonics, shaft_orders)
     rows = _crossings(speeds, F, numbers, exc)
     data = {
-        "frequency": (("speed", "mode"), F, {"units": "Hz", "long_name": "undamped natural frequency, gyroscopics included"}),
-        "damped_frequency": (("speed", "mode"), extra["frequency"], {"units": "Hz", "long_name": "damped natural frequency"}),
+        "frequency": (("speed", "mode"), F,
+                      {"units": "Hz", "long_name": "undamped natural frequency, gyroscopics included"}),
+        "damped_frequency": (("speed", "mode"), extra["frequency"],
+                             {"units": "Hz", "long_name": "damped natural frequency"}),
         "damping_ratio": (("speed", "mode"), extra["damping_ratio"], {"units": "1"}),
-        "log_decrement": (("speed", "mode"), extra["log_decrement"], {"units": "1", "long_name": "logarithmic decrement"}),
+        "log_decrement": (("speed", "mode"), extra["log_decrement"],
+                          {"units": "1", "long_name": "logarithmic decrement"}),
         "whirl": (("speed", "mode"), extra["whirl"], {"long_name": "whirl relative to the spin"}),
-        "whirl_ratio": (("speed", "mode"), extra["whirl_ratio"], {"units": "1", "long_name": "+1: circular forward whirl"}),
+        "whirl_ratio": (("speed", "mode"), extra["whirl_ratio"],
+                        {"units": "1", "long_name": "+1: circular forward whirl"}),
         "excitation_order": (("excitation",), np.array([e[2] for e in exc]),
                              {"units": "1", "long_name": "excitation frequency / input shaft frequency"}),  # fmt: skip
         "excitation_kind": (("excitation",), np.array([e[1] for e in exc], dtype=object)),
@@ -170,7 +174,8 @@ def campbell_diagram(system: System, speeds: Sequence[float], *, mesh_harmonics:
     }
     coords = {
         "speed": ("speed", speeds, {"units": "rad/s", "long_name": "input shaft speed"}),
-        "mode": ("mode", numbers, {"long_name": "mode number (as in modal_analysis at the first speed), tracked by MAC"}),
+        "mode": ("mode", numbers,
+                 {"long_name": "mode number (as in modal_analysis at the first speed), tracked by MAC"}),
         "excitation": ("excitation", np.array([e[0] for e in exc], dtype=object)),
         "crossing": ("crossing", np.arange(len(rows))),
     }
@@ -187,8 +192,8 @@ def _tracked(system: System, speeds: np.ndarray) -> tuple[np.ndarray, dict, np.n
     """Per speed the modes of :func:`~gearrotor.analysis.damped.linear_modes`, ordered so that
     column j is the mode that continues column j of the previous speed (MAC on the undamped
     gyroscopic shapes, M-weighted; ties between equal MAC broken by frequency)."""
-    F, cols, prev, numbers = [], {k: [] for k in ("frequency", "damping_ratio", "log_decrement", "whirl", "whirl_ratio")}, None, None
-    n = None
+    keys = ("frequency", "damping_ratio", "log_decrement", "whirl", "whirl_ratio")
+    F, cols, prev, numbers, n = [], {k: [] for k in keys}, None, None, None
     for w in speeds:
         lm = linear_modes(replace(system, drive=replace(system.drive, input_speed=float(w))))
         v = paired(lm)

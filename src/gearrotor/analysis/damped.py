@@ -399,8 +399,8 @@ def damped_modal_analysis(system: "System", q0: np.ndarray | None = None) -> Dam
     p = lm.partner
     shapes = np.where(p[None, :] >= 0, lm.damped.shapes[:, np.maximum(p, 0)], np.nan)
     d = lm.dof
-    units = {"undamped_frequency": "Hz", "frequency": "Hz", "angular_frequency": "rad/s",
-             "natural_frequency": "Hz", "damping_ratio": "1", "log_decrement": "1", "eigenvalue_real": "1/s"}  # fmt: skip
+    units = {"undamped_frequency": "Hz", "frequency": "Hz", "angular_frequency": "rad/s", "natural_frequency": "Hz",
+             "damping_ratio": "1", "log_decrement": "1", "eigenvalue_real": "1/s"}  # fmt: skip
     data = {k: (("mode",), val, {"units": units[k]}) for k, val in v.items()}
     data["whirl"] = (("mode",), np.array(lm.whirl, dtype=object), {"long_name": "whirl relative to the spin"})
     data["whirl_ratio"] = (("mode",), lm.whirl_ratio, {"units": "1", "long_name": "+1 circular forward"})

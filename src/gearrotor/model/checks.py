@@ -26,7 +26,8 @@ def check_modules(ga: Gear, gb: Gear, p: str) -> None:
     (:class:`ModuleMismatchWarning`) when they differ at all (e.g. gears given by base radii)."""
     if not math.isclose(ga.module, gb.module, rel_tol=MODULE_TOLERANCE):
         raise ConfigError(p, f"gears {ga.name!r} and {gb.name!r} have different modules ({ga.module:.6g} m, "
-                          f"{gb.module:.6g} m); a mesh expects equal modules (within {MODULE_TOLERANCE:.0%}, as ROSS)")  # fmt: skip
+                          f"{gb.module:.6g} m); a mesh expects equal modules "
+                          f"(within {MODULE_TOLERANCE:.0%}, as ROSS)")  # fmt: skip
     if not math.isclose(ga.module, gb.module, rel_tol=1e-9):
         warnings.warn(f"{p}: gears {ga.name!r} and {gb.name!r} have slightly different modules ({ga.module:.6g} m, "
                       f"{gb.module:.6g} m, {abs(ga.module / gb.module - 1):.2%}); the mesh uses each gear's own "
@@ -34,8 +35,8 @@ def check_modules(ga: Gear, gb: Gear, p: str) -> None:
 
 
 def _nonnegative(v, field_: str, what: str, positive: bool = False) -> None:
-    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and (v > 0 if positive else v >= 0)
-    if not ok:
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    if not (ok and (v > 0 if positive else v >= 0)):
         raise ConfigError(field_, f"must be {what}, got {v!r}")
 
 

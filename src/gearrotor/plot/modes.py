@@ -93,7 +93,8 @@ def mode_shapes(result: "ModalResult", modes: int | Sequence[int] | None = None,
 
 def campbell(result: "CampbellResult", ax=None, f_max: float | None = None, label_crossings: bool = True):
     """Campbell diagram: natural frequencies (Hz) against input speed (rpm), numbered at the
-    right (forward whirl solid blue, backward dashed red, torsional or planar modes grey), the excitation orders (mesh harmonics solid, shaft orders dotted), their crossings
+    right (forward whirl solid blue, backward dashed red, torsional or planar modes grey), the
+    excitation orders (mesh harmonics solid, shaft orders dotted), their crossings
     (marked with the mode number) and the system's speed.
 
     ``f_max`` (Hz) limits the frequency axis; default 1.1 times the highest excitation
