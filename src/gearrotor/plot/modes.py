@@ -93,7 +93,7 @@ def mode_shapes(result: "ModalResult", modes: int | Sequence[int] | None = None,
 
 def campbell(result: "CampbellResult", ax=None, f_max: float | None = None, label_crossings: bool = True):
     """Campbell diagram: natural frequencies (Hz) against input speed (rpm), numbered at the
-    right (forward whirl solid blue, backward dashed red, torsional or planar modes grey), the
+    right (forward whirl solid black, backward dashed black, torsional or planar modes grey), the
     excitation orders (mesh harmonics solid, shaft orders dotted), their crossings
     (marked with the mode number) and the system's speed.
 
@@ -111,9 +111,9 @@ def campbell(result: "CampbellResult", ax=None, f_max: float | None = None, labe
     from matplotlib.collections import LineCollection
 
     whirl = ds["whirl"].values.astype(str) if "whirl" in ds else np.full(F.shape, "none")
-    styles = {"forward": dict(color="tab:blue", lw=1.1, linestyles="solid"),
-              "backward": dict(color="tab:red", lw=1.1, linestyles="dashed"),
-              "other": dict(color="0.25", lw=0.9, linestyles="solid")}  # fmt: skip
+    styles = {"forward": dict(color="k", lw=1.1, linestyles="solid"),
+              "backward": dict(color="k", lw=1.1, linestyles=(0, (4, 2))),
+              "other": dict(color="0.6", lw=0.9, linestyles="solid")}  # fmt: skip
     segments = {k: [] for k in styles}
     for m in range(F.shape[1]):
         if np.min(F[:, m]) > f_max:
