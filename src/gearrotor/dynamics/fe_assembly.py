@@ -13,8 +13,10 @@ shafts the slopes psi_x, psi_y (``tilt``; -1 on chain nodes). One beam element p
 Modelling choices (documented approximations):
 
 - Lateral mass: the consistent mass of the beam elements (translation and, for Timoshenko,
-  rotary inertia) plus the gears' and disks' masses, and their diametral inertia I_p/2 (thin
-  disks) on the slopes; gears and disks add their gyroscopic coupling I_p.
+  rotary inertia) plus the gears' and disks' masses, and their diametral inertia
+  (``diametral_inertia``, default I_p/2, thin disks) on the slopes; gears and disks add their
+  gyroscopic coupling I_p. Beam elements of ``Shaft.beam_theory`` with ``Shaft.shear_coefficient``
+  (:func:`gearrotor.fe.beam.beam_model`).
 - Torsion: lumped, as in the chain model (half of each segment's polar inertia to each end
   node, plus the gears, disks and drive inertias); torsional stiffness G I_p / l per segment
   (the beam element's, equal to the chain's) and the chain's segment dampers c_theta.
