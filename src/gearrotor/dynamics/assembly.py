@@ -183,10 +183,7 @@ def _node_rows(system: System) -> tuple[np.ndarray, dict[int, list[Attachment]],
                 node_f[node, NF_M] += mass / 2
                 node_f[node, NF_J] += jp / 2
     for body in (*system.gears, *system.disks):
-        i_d = getattr(body, "diametral_inertia", None)
-        attached.setdefault(body.node - 1, []).append(
-            Attachment(body.mass, body.polar_inertia, body.polar_inertia / 2 if i_d is None else i_d)
-        )
+        attached.setdefault(body.node - 1, []).append(Attachment(body.mass, body.polar_inertia, body.transverse_inertia))
         node_f[body.node - 1, NF_M] += body.mass
         node_f[body.node - 1, NF_J] += body.polar_inertia
     d = system.drive

@@ -11,11 +11,12 @@ and a torsional spring G I_p / l between neighbouring nodes, each with the dampe
 2 lambda sqrt(k m_red) (m_red, J_red the reduced lumped masses of the two end nodes); lumped
 masses m, m, J on x, y, theta.
 
-``fe``: Timoshenko (or Rayleigh, shear-beam, Euler-Bernoulli) beam elements, one per segment
+``fe``: Timoshenko (or Rayleigh, shear-beam, Euler-Bernoulli; ``Shaft.beam_theory`` with
+``Shaft.shear_coefficient``, :func:`gearrotor.fe.beam.beam_model`) beam elements, one per segment
 (:func:`gearrotor.fe.shaft.assemble_shaft`) with the tilts psi_x, psi_y on every node:
 consistent translational, rotary and torsional mass; bending and torsional stiffness; the
-shaft's gyroscopic matrix; gears and disks add their mass, diametral inertia (I_p / 2 for a
-thin disk unless given) on the tilts, polar inertia on theta and their gyroscopic coupling
+shaft's gyroscopic matrix; gears and disks add their mass, diametral inertia
+(``diametral_inertia``, I_p / 2 for a thin disk unless given) on the tilts, polar inertia on theta and their gyroscopic coupling
 I_p. Bending damping by ``Shaft.fe_damping``:
 
 - ``"stiffness"``: C = beta K_bending with beta = 2 lambda / omega_1, omega_1 the lowest
@@ -38,22 +39,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..fe.beam import EULER_BERNOULLI, PSIX, PSIY, RAYLEIGH, THETA, TIMOSHENKO, UX, UY, BeamModel, element_stiffness
+from ..fe.beam import EULER_BERNOULLI, PSIX, PSIY, RAYLEIGH, THETA, TIMOSHENKO, UX, UY, BeamModel, beam_model
+from ..fe.beam import element_stiffness
 from ..fe.shaft import assemble_shaft
 from ..model.elements import Shaft
 
-#: Beam models by ``Shaft.beam_theory``.
+#: Beam models by ``Shaft.beam_theory`` with Hutchinson's shear coefficient (the default;
+#: :func:`gearrotor.fe.beam.beam_model` gives a shaft's own, ``Shaft.shear_coefficient``).
 BEAM_MODELS = {
     "timoshenko": TIMOSHENKO,
     "rayleigh": RAYLEIGH,
     "shear-beam": BeamModel(shear=True, rotary_inertia=False),
     "euler-bernoulli": EULER_BERNOULLI,
 }
-
-
-def beam_model(shaft: Shaft) -> BeamModel:
-    """The element model of an ``fe`` shaft: its beam theory (``Shaft.beam_theory``)."""
-    return BEAM_MODELS[shaft.beam_theory]
 
 
 @dataclass
@@ -262,4 +260,4 @@ def beam_block(
     return ShaftBlock(gidx, Kb, C, G, M, seg_dofs, seg_k, seg_f, *_spring_arrays(springs, spring_f), beta)
 
 
-__all__ = ["Attachment", "BEAM_MODELS", "ShaftBlock", "beam_block", "beam_model", "chain_block"]
+__all__ = ["Attachment", "BEAM_MODELS", "ShaftBlock", "beam_block", "chain_block"]

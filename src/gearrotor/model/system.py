@@ -34,6 +34,7 @@ from .elements import (
     SHAFT_MODELS,
     Shaft,
 )
+from .checks import check_modules, check_options
 
 
 @dataclass(frozen=True)
@@ -284,6 +285,7 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         if not isinstance(node, int) or isinstance(node, bool) or not 1 <= node <= sys.n_nodes:
             raise ConfigError(field_, f"node {node!r} is out of range: expected an integer in 1..{sys.n_nodes}")
 
+    check_options(sys.shafts, sys.gears, sys.disks)
     gnames = [g.name for g in sys.gears]
     if len(set(gnames)) != len(gnames):
         raise ConfigError("gear", f"gear names must be unique, got {gnames}")
@@ -348,10 +350,7 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
                 p, f"gears {ga.name!r} (node {ga.node}) and {gb.name!r} (node {gb.node}) are on the same shaft; "
                 "a mesh must join gears on different shafts"
             )
-        if not math.isclose(ga.module, gb.module, rel_tol=1e-9):
-            raise ConfigError(
-                p, f"gears {ga.name!r} and {gb.name!r} have different modules; a mesh expects equal modules"
-            )
+        check_modules(ga, gb, p)
         if not math.isclose(ga.pressure_angle, gb.pressure_angle, rel_tol=1e-9):
             raise ConfigError(
                 p, f"gears {ga.name!r} and {gb.name!r} have different pressure angles; a mesh expects equal ones"
