@@ -28,6 +28,7 @@ from ..model.elements import (
     BEAM_THEORIES,
     FE_DAMPING,
     SHAFT_MODELS,
+    TORSION_MASSES,
     SHEAR_COEFFICIENTS,
     Material,
     Mesh,
@@ -162,9 +163,10 @@ def _shaft(t: _Table) -> Shaft:
     theory = t.string("beam_theory", "timoshenko", BEAM_THEORIES)
     fe_damping = t.string("fe_damping", "stiffness", FE_DAMPING)
     kappa = _shear_coefficient(t)
+    torsion_mass = t.string("torsion_mass", "consistent", TORSION_MASSES)
     t.finish()
     return Shaft(name, lengths, d, di, mat, lam, model=model, beam_theory=theory, fe_damping=fe_damping,
-                 shear_coefficient=kappa)  # fmt: skip
+                 shear_coefficient=kappa, torsion_mass=torsion_mass)  # fmt: skip
 
 
 def _material(m: _Table) -> Material:

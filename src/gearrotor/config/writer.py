@@ -111,12 +111,14 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
               _line("youngs_modulus", s.material.youngs_modulus, "Pa"),
               _line("shear_modulus", s.material.shear_modulus, "Pa"),
               _line("density", s.material.density, "kg/m^3")]  # fmt: skip
-        if (s.model, s.beam_theory, s.fe_damping, s.shear_coefficient) != ("chain", "timoshenko", "stiffness", "hutchinson"):
+        if (s.model, s.beam_theory, s.fe_damping, s.shear_coefficient, s.torsion_mass) != (
+                "chain", "timoshenko", "stiffness", "hutchinson", "consistent"):
             L[-4:-4] = [_line("model", s.model, "chain | fe (beam finite elements, 5 DOF per node)"),
                         _line("beam_theory", s.beam_theory, "timoshenko | euler-bernoulli (fe only)"),
                         _line("fe_damping", s.fe_damping, "stiffness (beta = 2 lambda / omega_1) | modal | none (fe only)"),
                         _line("shear_coefficient", s.shear_coefficient if isinstance(s.shear_coefficient, str)
-                              else float(s.shear_coefficient), "hutchinson | cowper | kappa (fe only)")]  # fmt: skip
+                              else float(s.shear_coefficient), "hutchinson | cowper | kappa (fe only)"),
+                        _line("torsion_mass", s.torsion_mass, "consistent | mixed | lumped (fe only)")]  # fmt: skip
     for g in system.gears:
         size = (_line("module", g.module, "m") if g.radius is None
                 else _line(f"{g.radius_type}_radius", g.radius, "m (instead of module)"))  # fmt: skip

@@ -28,7 +28,8 @@ I_p. Bending damping by ``Shaft.fe_damping``:
   ratio lambda, and the step is set by the frequencies.
 - ``"none"``: no bending damping.
 
-Torsion is damped as in the chain (a damper 2 lambda sqrt(k_theta J_red) per segment with
+Torsional mass by ``Shaft.torsion_mass``: consistent (default), lumped or their average
+(``"mixed"``). Torsion is damped as in the chain (a damper 2 lambda sqrt(k_theta J_red) per segment with
 the lumped polar inertias).
 """
 
@@ -208,6 +209,16 @@ def beam_block(
     model = beam_model(shaft)
     fe = assemble_shaft(shaft, model)
     n = dof.shape[0]
+    if shaft.torsion_mass != "consistent":  # move (all or half of) the coupling to the diagonal
+        share = 1.0 if shaft.torsion_mass == "lumped" else 0.5
+        th = fe.dof[:, THETA]
+        for j in range(n - 1):
+            a, b = th[j], th[j + 1]
+            off = share * fe.M[a, b]
+            fe.M[a, b] -= off
+            fe.M[b, a] -= off
+            fe.M[a, a] += off
+            fe.M[b, b] += off
     gidx = np.zeros(fe.n_dof, dtype=np.int64)
     for j in range(n):
         gidx[fe.dof[j, UX]] = dof[j, 0]

@@ -10,7 +10,7 @@ import math
 import warnings
 
 from ..errors import ConfigError
-from .elements import RADIUS_TYPES, SHEAR_COEFFICIENTS, Gear
+from .elements import RADIUS_TYPES, SHEAR_COEFFICIENTS, TORSION_MASSES, Gear
 
 #: Relative module difference of two meshing gears accepted (with a :class:`ModuleMismatchWarning`);
 #: ROSS's ``Mesh`` warns beyond the same 5 % (ross/gear_element.py, ``math.isclose(..., rel_tol=0.05)``).
@@ -49,6 +49,9 @@ def check_options(shafts, gears, disks) -> None:
             raise ConfigError(f, f"unknown value {k!r}; expected one of {list(SHEAR_COEFFICIENTS)} or a number > 0")
         if not isinstance(k, str):
             _nonnegative(k, f, f"one of {list(SHEAR_COEFFICIENTS)} or a number > 0", positive=True)
+        if s.torsion_mass not in TORSION_MASSES:
+            raise ConfigError(f"shaft[{i}].torsion_mass",
+                              f"unknown value {s.torsion_mass!r}; expected one of {list(TORSION_MASSES)}")  # fmt: skip
     for i, g in enumerate(gears):
         if g.radius is not None:
             if g.radius_type not in RADIUS_TYPES:

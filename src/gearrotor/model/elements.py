@@ -38,6 +38,8 @@ BEAM_THEORIES = ("timoshenko", "rayleigh", "shear-beam", "euler-bernoulli")
 FE_DAMPING = ("stiffness", "modal", "none")
 #: Named shear coefficients of the ``fe`` model (:func:`gearrotor.fe.beam.beam_model`); a number is also accepted.
 SHEAR_COEFFICIENTS = ("hutchinson", "cowper")
+#: Torsional mass of the ``fe`` model's elements.
+TORSION_MASSES = ("consistent", "mixed", "lumped")
 
 
 @dataclass(frozen=True)
@@ -80,6 +82,12 @@ class Shaft:
         For ``fe`` with shear: the shear coefficient kappa of the sections, ``"hutchinson"``
         (Hutchinson 2001, the default), ``"cowper"`` (Cowper 1966, ROSS's default) or a
         number > 0 (-) for every element (:func:`gearrotor.fe.beam.beam_model`).
+    torsion_mass : str
+        For ``fe``: the torsional inertia of the elements, ``"consistent"`` (rho I_p l / 6
+        [[2, 1], [1, 2]], the default, as ROSS), ``"lumped"`` (half at each end) or
+        ``"mixed"`` (their average: the leading frequency errors of the two cancel, so the
+        torsion modes converge at fourth order in the element length instead of second;
+        Krieg & Key 1973).
     """
 
     name: str
@@ -92,6 +100,7 @@ class Shaft:
     beam_theory: str = "timoshenko"
     fe_damping: str = "stiffness"
     shear_coefficient: str | float = "hutchinson"
+    torsion_mass: str = "consistent"
 
     @classmethod
     def uniform(
@@ -107,6 +116,7 @@ class Shaft:
         beam_theory: str = "timoshenko",
         fe_damping: str = "stiffness",
         shear_coefficient: str | float = "hutchinson",
+        torsion_mass: str = "consistent",
     ) -> "Shaft":
         """A shaft of ``n_nodes`` nodes and equal segments over ``length`` (m)."""
         n_seg = n_nodes - 1
@@ -121,6 +131,7 @@ class Shaft:
             beam_theory=beam_theory,
             fe_damping=fe_damping,
             shear_coefficient=shear_coefficient,
+            torsion_mass=torsion_mass,
         )
 
     @property
