@@ -14,7 +14,6 @@ Campbell diagram, spectra, Poincaré sections, indicators), :mod:`gearrotor.stud
 :mod:`gearrotor.plot`.
 """
 
-from . import _jit  # noqa: F401  (first: the kernel cache location, before any kernel is compiled)
 from ._version import __version__
 from .errors import ConfigError, GearRotorError, SimulationError
 from .model import presets

@@ -48,18 +48,27 @@ def cache_dir() -> Path:
     return Path(base) / f"kernels-{source_hash()}"
 
 
+def _writable(path: Path) -> bool:
+    """Whether ``path`` exists and is writable, or could be created below its nearest existing parent."""
+    p = path
+    while not p.exists():
+        if p.parent == p:
+            return False
+        p = p.parent
+    return os.access(p, os.W_OK)
+
+
 def configure() -> Path | None:
-    """Point numba's cache at :func:`cache_dir` (before any kernel module is imported)."""
+    """Point numba's cache at :func:`cache_dir`, or a folder under the temporary directory
+    where that is not writable. Called by the modules that hold compiled code, before their
+    first ``njit``; numba creates the folder when it first writes to it (nothing is written
+    at ``import gearrotor``)."""
     import numba
 
     path = cache_dir()
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError:
+    if not _writable(path):
         path = Path(tempfile.gettempdir()) / "gearrotor" / path.name
-        try:
-            path.mkdir(parents=True, exist_ok=True)
-        except OSError:
+        if not _writable(path):
             return None
     numba.config.CACHE_DIR = str(path)
     return path

@@ -7,7 +7,7 @@ equilibrium, step size, integration) for users who need them.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -18,52 +18,9 @@ from ._memo import Memo
 from .errors import ConfigError, SimulationError
 from .model.system import System
 from .results.dataset import N_MESH_RECORDED
-from .solvers.base import SolverOptions, default_time_step, substeps
+from .options import SimulationOptions
+from .solvers.base import default_time_step, substeps
 from .dynamics.kernel import work_arrays
-
-
-@dataclass(frozen=True)
-class SimulationOptions:
-    """What to simulate and how.
-
-    Parameters
-    ----------
-    transient : float
-        Time simulated and discarded before recording (s).
-    duration : float
-        Recorded steady-state time (s).
-    sample_dt : float
-        Output interval (s). The default, 10 us (100 kHz, 120 samples per mesh period of the
-        paper preset, above 3 times its highest natural frequency), keeps the DTE peak-to-peak
-        within 0.1 % of a 2.5 us sampling; 20 us misses the peaks of the healthy case by 9 %.
-    solver : SolverOptions
-        Integrator and its step or tolerances.
-    with_velocity : bool
-        Also record the velocities of every DOF.
-    """
-
-    transient: float = 0.2
-    duration: float = 0.36
-    sample_dt: float = 10e-6
-    solver: SolverOptions = field(default_factory=SolverOptions)
-    with_velocity: bool = False
-
-    def __post_init__(self):
-        for key in ("transient",):
-            v = getattr(self, key)
-            if not (math.isfinite(v) and v >= 0):
-                raise ConfigError(f"simulation.{key}", f"must be a time >= 0 in s, got {v!r}")
-        for key in ("duration", "sample_dt"):
-            v = getattr(self, key)
-            if not (math.isfinite(v) and v > 0):
-                raise ConfigError(f"simulation.{key}", f"must be a positive time in s, got {v!r}")
-        if self.sample_dt > self.duration:
-            raise ConfigError("simulation.sample_dt", "the output interval is longer than the recorded duration")
-
-    @property
-    def n_samples(self) -> int:
-        """Number of recorded samples."""
-        return int(round(self.duration / self.sample_dt))
 
 
 #: Equilibria and largest rates of recently simulated healthy systems (the cases of a study

@@ -36,7 +36,7 @@ from ..model.elements import (
 )
 from ..mesh.stiffness import ISO6336, ISO_WAVES, STIFFNESS_MODELS, Fourier, PotentialEnergy, Table
 from ..model.system import System
-from ..simulation import SimulationOptions
+from ..options import SimulationOptions
 from ..solvers.base import SOLVERS, SolverOptions, substeps
 from ..units import describe as _expected
 from ..units import to_si

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..mesh.stiffness import ISO6336, Fourier, PotentialEnergy, Table
 from ..model.system import System
-from ..simulation import SimulationOptions
+from ..options import SimulationOptions
 
 
 #: TOML basic-string escapes; other control characters are written as \uXXXX.

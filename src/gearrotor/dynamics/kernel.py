@@ -35,6 +35,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
+
 from ..mesh.kinematics import (
     MF_RBA, MF_RBB, MF_SIGMA, MI_NODE_A, MI_NODE_B, MODE_AUTO, MO_F, MO_NX, MO_NY, N_MO, mesh_eval, mode_ahead,
     next_switch,

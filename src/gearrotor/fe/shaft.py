@@ -255,7 +255,6 @@ def bow_dofs(system: System, bow: Bow, fe: ShaftMatrices | None = None) -> np.nd
     """
     si = system.shaft_index(bow.shaft)
     shaft = system.shafts[si]
-    first = system.shaft_first_node[si]
     z_shaft = np.asarray(shaft.node_positions)
     z = z_shaft if fe is None else np.asarray(fe.z)
     if fe is not None and not np.allclose(z[np.asarray(fe.shaft_nodes)], z_shaft, rtol=0, atol=1e-12):

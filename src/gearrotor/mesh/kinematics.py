@@ -13,6 +13,8 @@ import math
 
 from numba import njit
 
+from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
+
 KINEMATICS_CODE = {"involute": 0, "paper": 1, "linear": 2}
 
 # float parameters of a mesh

@@ -7,6 +7,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
+
 from ..dynamics.kernel import hold_stiffness, next_switch_time, record, release_stiffness, rhs, state_ok
 
 # Dormand-Prince tableau: stage s takes y + h sum_j A[s, j] k_j; its 6th row is the 5th-order

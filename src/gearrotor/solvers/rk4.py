@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
+
 from ..dynamics.kernel import hold_stiffness, next_switch_time, record_from, release_stiffness, rhs, state_ok
 
 #: Stage nodes c_s and the weight of the previous stage in its input, a_s (classical RK4).

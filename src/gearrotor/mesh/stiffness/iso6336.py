@@ -7,8 +7,8 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 
-from ..errors import ConfigError
-from .stiffness import (
+from ...errors import ConfigError
+from .base import (
     ISO_WAVES,
     TABLE_POINTS,
     PairGeometry,

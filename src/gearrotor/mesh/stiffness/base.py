@@ -1,27 +1,8 @@
-"""Mesh stiffness models: the stiffness k(s) of a spur pair over one mesh cycle (SI units).
+"""The base of the mesh stiffness models: the pair geometry, the sampled curve, the model interface.
 
 The mesh position s in [0, 1) is the roll along the line of action in base pitches, from the
-point where a new tooth pair comes into contact (MODEL.md section 5): with contact ratio eps,
-two pairs are in contact for s < eps - 1 (the pair that has just entered, at roll s, and the
-leading pair, at roll s + 1) and one pair for s >= eps - 1.
-
-Models (each a frozen dataclass with ``curve(geometry)``):
-
-- :class:`Rectangular` -- the paper's two values, k_double for s < eps - 1, else k_single;
-- :class:`Fourier` -- k(s) = k0 + sum_n a_n cos(2 pi n s) + b_n sin(2 pi n s);
-- :class:`Table` -- given points (s_i, k_i), periodic linear interpolation;
-- :class:`ISO6336` -- ISO 6336-1:2006 method B single stiffness c' and mesh stiffness
-  c_gamma_alpha, as a rectangular or a smoothed wave with the same levels and mean;
-- :class:`PotentialEnergy` -- the potential-energy method (Yang & Lin 1987, Tian 2004, Chen &
-  Shao 2011) with the fillet-foundation compliance of Sainsot, Velex & Duverger (2004).
-
-The two geometry-based models are in :mod:`gearrotor.mesh.iso6336` and
-:mod:`gearrotor.mesh.potential_energy`; all are importable from here.
-
-``stiffness_curve(model, geometry)`` returns the sampled curve (s, k); ``model.curve(geometry)``
-returns a :class:`StiffnessCurve` with ``mean()``, ``to_dataframe()`` and ``plot()``.
-:class:`PairGeometry` describes the gear pair; :meth:`gearrotor.System.mesh_stiffness`
-builds it from a system.
+point where a new tooth pair comes into contact: with contact ratio eps, two pairs are in
+contact for s < eps - 1 and one pair for s >= eps - 1 (docs/model.md).
 """
 
 from __future__ import annotations
@@ -32,7 +13,7 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from ..errors import ConfigError
+from ...errors import ConfigError
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -220,7 +201,7 @@ class StiffnessCurve:
 
     def plot(self, ax=None, **kw):
         """Plot k(s) (see :func:`gearrotor.plot.stiffness.stiffness_curve`); returns the axes."""
-        from ..plot.stiffness import stiffness_curve as plot_curve
+        from ...plot.stiffness import stiffness_curve as plot_curve
 
         return plot_curve(self, ax=ax, **kw)
 
@@ -279,124 +260,3 @@ def _number(v, field, what, lo=None, hi=None, lo_open=True, hi_open=True):
         raise ConfigError(field, f"must be {what}, got {v!r}")
     if hi is not None and (v > hi or (hi_open and v == hi)):
         raise ConfigError(field, f"must be {what}, got {v!r}")
-
-
-@dataclass(frozen=True)
-class Rectangular(StiffnessModel):
-    """The paper's rectangular wave: ``k_double`` for s < eps - 1, else ``k_single`` (N/m)."""
-
-    k_single: float
-    k_double: float
-    name: ClassVar[str] = "rectangular"
-
-    def rectangular_levels(self, geometry):
-        return self.k_single, self.k_double, _contact_ratio(geometry.contact_ratio, geometry)
-
-    def curve(self, geometry, n=TABLE_POINTS):
-        s = _grid(n)
-        eps = _contact_ratio(geometry.contact_ratio, geometry)
-        return StiffnessCurve(*_read_only(s, _rect_wave(s, eps, self.k_single, self.k_double)), self, eps)
-
-    def check(self, field):
-        _number(self.k_single, f"{field}.k_single", "a positive stiffness in N/m", lo=0.0)
-        _number(self.k_double, f"{field}.k_double", "a positive stiffness in N/m", lo=0.0)
-
-
-@dataclass(frozen=True)
-class Fourier(StiffnessModel):
-    """k(s) = mean + sum_n cos[n-1] cos(2 pi n s) + sin[n-1] sin(2 pi n s), n = 1, 2, ... (N/m).
-
-    ``cos`` and ``sin`` may have different lengths (the missing coefficients are zero). The
-    kernel's table resolves harmonics well below :data:`TABLE_POINTS` / 2.
-    """
-
-    mean: float
-    cos: tuple[float, ...] = ()
-    sin: tuple[float, ...] = ()
-    name: ClassVar[str] = "fourier"
-    #: Highest harmonic order accepted.
-    MAX_ORDER: ClassVar[int] = 64
-
-    def evaluate(self, s) -> np.ndarray:
-        """k at mesh positions ``s`` (N/m), exactly (no table)."""
-        s = np.asarray(s, dtype=float)
-        k = np.full_like(s, float(self.mean))
-        for n, a in enumerate(self.cos, start=1):
-            k += a * np.cos(2 * np.pi * n * s)
-        for n, b in enumerate(self.sin, start=1):
-            k += b * np.sin(2 * np.pi * n * s)
-        return k
-
-    def curve(self, geometry=None, n=TABLE_POINTS):
-        s = _grid(n)
-        return StiffnessCurve(*_read_only(s, self.evaluate(s)), self)
-
-    def check(self, field):
-        _number(self.mean, f"{field}.stiffness_mean", "a positive stiffness in N/m", lo=0.0)
-        for key, vals in (("stiffness_cos", self.cos), ("stiffness_sin", self.sin)):
-            if len(vals) > self.MAX_ORDER:
-                raise ConfigError(f"{field}.{key}",
-                                  f"at most {self.MAX_ORDER} harmonics are supported, got {len(vals)}")  # fmt: skip
-            for i, v in enumerate(vals):
-                _number(v, f"{field}.{key}[{i}]", "a stiffness amplitude in N/m")
-        k_min = float(self.evaluate(np.arange(8192) / 8192).min())
-        if not k_min > 0:
-            raise ConfigError(
-                f"{field}.stiffness_cos",
-                f"the series goes down to {k_min:.4g} N/m: expected a stiffness that stays positive over the cycle",
-            )
-
-
-@dataclass(frozen=True)
-class Table(StiffnessModel):
-    """Stiffness ``k`` (N/m) at mesh positions ``s`` (strictly increasing in [0, 1)),
-    interpolated linearly and periodically (from the last point back to the first at s + 1)."""
-
-    s: tuple[float, ...]
-    k: tuple[float, ...]
-    name: ClassVar[str] = "table"
-
-    def evaluate(self, s) -> np.ndarray:
-        """k at mesh positions ``s`` (N/m), periodic linear interpolation of the points."""
-        s = np.asarray(s, dtype=float)
-        return np.interp(s - np.floor(s), np.asarray(self.s, dtype=float), np.asarray(self.k, dtype=float), period=1.0)
-
-    def curve(self, geometry=None, n=TABLE_POINTS):
-        s = _grid(n)
-        return StiffnessCurve(*_read_only(s, self.evaluate(s)), self)
-
-    def check(self, field):
-        fs, fk = f"{field}.stiffness_table_s", f"{field}.stiffness_table_k"
-        if len(self.s) < 2:
-            raise ConfigError(fs, f"expected at least 2 points, got {len(self.s)}")
-        if len(self.k) != len(self.s):
-            raise ConfigError(fk, f"expected one stiffness per mesh position ({len(self.s)}), got {len(self.k)}")
-        for i, (si, ki) in enumerate(zip(self.s, self.k)):
-            _number(si, f"{fs}[{i}]", "a mesh position in [0, 1)", lo=0.0, hi=1.0, lo_open=False)
-            _number(ki, f"{fk}[{i}]", "a positive stiffness in N/m", lo=0.0)
-            if i and not si > self.s[i - 1]:
-                raise ConfigError(f"{fs}[{i}]", f"the mesh positions must increase strictly, got "
-                                  f"{self.s[i - 1]!r} then {si!r}")  # fmt: skip
-
-
-# ---------------------------------------------------------------------------------- ISO 6336
-#: ISO 6336-1:2006 eq. (71): coefficients C1..C9 of q' (mm um / N).
-
-
-# the two geometry-based models live in their own modules (they need the definitions above)
-from .iso6336 import ISO6336, ISOStiffness, iso_blank_factor  # noqa: E402
-from .potential_energy import PotentialEnergy, hertz_stiffness, tooth_compliance  # noqa: E402
-
-
-def stiffness_curve(model: StiffnessModel, geometry: PairGeometry | None = None,
-                    n: int = TABLE_POINTS) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """The mesh stiffness of ``model`` over one cycle: (s, k), s = j/n (-), k (N/m)."""
-    c = model.curve(geometry, n)
-    return c.s, c.k
-
-
-__all__ = [
-    "STIFFNESS_MODELS", "TABLE_POINTS", "ISO_WAVES", "PairGeometry", "PairLayout", "StiffnessCurve", "StiffnessModel",
-    "Rectangular", "Fourier", "Table", "ISO6336", "ISOStiffness", "PotentialEnergy", "iso_blank_factor",
-    "tooth_compliance", "hertz_stiffness", "stiffness_curve",
-]  # fmt: skip

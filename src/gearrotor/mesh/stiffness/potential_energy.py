@@ -11,8 +11,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..errors import ConfigError
-from .stiffness import (
+from ...errors import ConfigError
+from .base import (
     TABLE_POINTS,
     PairGeometry,
     StiffnessCurve,
