@@ -403,7 +403,7 @@ NODE_A, NODE_B = 5, 15  # pinion (node 6), gear (node 16), 0-based
 def _mesh_only_force(asm, q):
     """Generalized mesh force: the kernel's forces minus those of the same system without mesh."""
     z = np.zeros_like(q)
-    bare = dc.replace(asm, mesh_f=asm.mesh_f[:0], mesh_i=asm.mesh_i[:0])
+    bare = asm.with_rows(mesh_f=asm.mesh_f[:0], mesh_i=asm.mesh_i[:0])
     return generalized_forces(asm, 0.0, q, z) - generalized_forces(bare, 0.0, q, z)
 
 

@@ -22,10 +22,11 @@ from ..errors import ConfigError
 from ..fe.shaft import bow_dofs
 from ..model.bow import node_offsets
 from ..model.system import System
-from .forces import force_rows
-from .kernel import (
+from .forces import ForceRows, force_rows
+from .kernel import KernelData
+from .layout import (
     MASS_GENERAL, MASS_NODAL, N_NF, NF_ALPHA, NF_CCHI, NF_CHI, NF_CPSI, NF_E, NF_J, NF_M, NF_OMEGA, NF_PSI, NF_RHO,
-    NF_SCHI, NF_SPSI, PF_G, PI_HELD, PI_MASS, PI_STATIC, KernelData,
+    NF_SCHI, NF_SPSI, PF_G, PI_HELD, PI_MASS, PI_STATIC,
 )  # fmt: skip
 from .shafts import Attachment, ShaftBlock, beam_block, chain_block
 
@@ -60,11 +61,9 @@ class Assembly:
         end nodes (0-based).
     seg_lat_dofs, seg_lat_k : (n_seg, 8) int, (n_seg, 8, 8) float arrays
         Per segment, the lateral DOF and its bending stiffness on them (element energies).
-    brg_f, brg_i, trq_f, trq_i, mesh_f, mesh_i : arrays
-        Force elements: bearings (kx, ky, cx, cy; node), torques (signed torque, motor slope;
-        node), meshes (the rows of :mod:`gearrotor.mesh.kinematics`).
-    par_f, par_i : arrays
-        Gravity; held node (-1: none), static flag, mass solver.
+    rows : ForceRows
+        The force elements (bearings, meshes, torques) and the global parameters; each of
+        its arrays is also an attribute (``brg_f``, ``mesh_i``, ``par_i``, ...).
     beta : dict
         The stiffness-proportional damping factor (s) of each shaft, by name (0: none).
     """
@@ -75,14 +74,7 @@ class Assembly:
     bow0: np.ndarray
     seg_f: np.ndarray
     seg_i: np.ndarray
-    brg_f: np.ndarray
-    brg_i: np.ndarray
-    mesh_f: np.ndarray
-    mesh_i: np.ndarray
-    trq_f: np.ndarray
-    trq_i: np.ndarray
-    par_f: np.ndarray
-    par_i: np.ndarray
+    rows: ForceRows
     K: sp.csr_matrix
     C: sp.csr_matrix
     G: sp.csr_matrix
@@ -114,6 +106,10 @@ class Assembly:
         node = int(self.par_i[PI_HELD])
         return -1 if node < 0 else int(self.dof[node, 2])
 
+    def with_rows(self, **rows) -> "Assembly":
+        """A copy with some arrays of :attr:`rows` replaced (e.g. ``mesh_f=``)."""
+        return replace(self, rows=self.rows._replace(**rows))
+
     def healthy(self) -> "Assembly":
         """A copy without bow and eccentricity (MODEL.md section 8)."""
         nf = self.node_f.copy()
@@ -125,7 +121,7 @@ class Assembly:
         """A copy with the static flag set: mean mesh stiffness and drive contact imposed."""
         pi = self.par_i.copy()
         pi[PI_STATIC] = 1 if flag else 0
-        return replace(self, par_i=pi)
+        return self.with_rows(par_i=pi)
 
     def params(self) -> KernelData:
         """The named arrays the compiled kernel takes (:class:`~gearrotor.dynamics.kernel.KernelData`).
@@ -156,12 +152,15 @@ class Assembly:
             row_node=pk["row_node"], grav=c(self.grav), acc_nom=np.ascontiguousarray(self.M0 @ a_nom),
             mp=pk["mp"], mc=pk["mc"], mv=pk["mv"], ecc=ecc,
             zx=c(Z[:, 0::3]), zy=c(Z[:, 1::3]), zt=c(Z[:, 2::3]), mee=c(Z[cols, :]) if cols.size else np.zeros((0, 0)),
-            brg_f=c(self.brg_f), brg_i=c(self.brg_i), mesh_f=c(self.mesh_f), mesh_i=c(self.mesh_i),
-            trq_f=c(self.trq_f), trq_i=c(self.trq_i), par_f=c(self.par_f), par_i=c(self.par_i),
+            rows=ForceRows(*(c(a) for a in self.rows)),
             mesh_mode=np.full(self.mesh_i.shape[0], MODE_AUTO, dtype=np.int64),
             sv=np.zeros((nd, 4)), cap=np.zeros((2 * ecc.size, 2 * ecc.size + 1)),
             mass_kind=np.zeros((0,) * (1 if self.par_i[PI_MASS] == MASS_NODAL else 2), dtype=np.int8),
         )  # fmt: skip
+
+
+for _name in ForceRows._fields:
+    setattr(Assembly, _name, property(lambda self, _n=_name: getattr(self.rows, _n), doc=f"``rows.{_name}``"))
 
 
 def _node_rows(system: System) -> tuple[np.ndarray, dict[int, list[Attachment]], np.ndarray]:
@@ -356,13 +355,12 @@ def assemble(system: System, mass_solver: str = "auto") -> Assembly:
         raise ConfigError("mass_solver", f"unknown mass solver {mass_solver!r}; expected 'auto', 'nodal' or 'general'")
     if mass_solver == "nodal" and not lumped:
         raise ConfigError("mass_solver", "'nodal' needs a mass matrix that is diagonal per node (chain shafts only)")
-    rows = force_rows(system)
-    rows["par_i"][PI_MASS] = MASS_SOLVERS[mass_solver]
+    rows = force_rows(system, MASS_SOLVERS[mass_solver])
     d = system.drive
     key = (system.shafts, system.gears, system.disks, system.bearings, d.input_node, d.output_node, d.input_inertia,
            d.output_inertia, d.law, system.gravity)  # fmt: skip
-    st = _STRUCTURES.get(key, lambda: _structure(system, node_f, attached, drive_j, int(rows["par_i"][PI_HELD])))
-    return Assembly(node_f=node_f, bow0=_bow(system, node_f), **st, **rows)
+    st = _STRUCTURES.get(key, lambda: _structure(system, node_f, attached, drive_j, int(rows.par_i[PI_HELD])))
+    return Assembly(node_f=node_f, bow0=_bow(system, node_f), rows=rows, **st)
 
 
 def _structure(system: System, node_f, attached, drive_j, held: int) -> dict:

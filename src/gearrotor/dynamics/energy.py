@@ -11,7 +11,7 @@ import numpy as np
 
 from ..mesh.kinematics import MO_B, MO_CONTACT, MO_DTE, MO_K
 from .assembly import Assembly
-from .kernel import NF_ALPHA, NF_CHI, NF_E, NF_M, NF_OMEGA, PF_G
+from .layout import NF_ALPHA, NF_CHI, NF_E, NF_M, NF_OMEGA, PF_G
 from .linear import mesh_outputs
 
 

@@ -8,11 +8,31 @@ the columns ``MF_*`` / ``MI_*`` of :mod:`gearrotor.mesh.kinematics`.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from ..mesh import kinematics as kin
 from ..model.system import System
+
+
+class ForceRows(NamedTuple):
+    """The force elements and the global parameters, as the kernel reads them (SI, nodes 0-based).
+
+    ``brg_f`` (kx, ky, cx, cy), ``brg_i`` (node) of the bearings; ``mesh_f``, ``mesh_i`` the
+    rows of the meshes (columns ``MF_*``, ``MI_*`` of :mod:`gearrotor.mesh.kinematics`);
+    ``trq_f`` (signed torque N m, motor slope N m s/rad), ``trq_i`` (node) of the torques;
+    ``par_f`` (gravity), ``par_i`` (held node or -1, static flag, mass solver).
+    """
+
+    brg_f: np.ndarray
+    brg_i: np.ndarray
+    mesh_f: np.ndarray
+    mesh_i: np.ndarray
+    trq_f: np.ndarray
+    trq_i: np.ndarray
+    par_f: np.ndarray
+    par_i: np.ndarray
 
 
 def _stiffness(system: System, mesh, contact_ratio: float):
@@ -80,13 +100,8 @@ def mesh_row(system: System, m) -> tuple[np.ndarray, np.ndarray]:
     return row, irow
 
 
-def force_rows(system: System) -> dict[str, np.ndarray]:
-    """The rows of every force element and the global parameters.
-
-    Returns a dict of ``brg_f`` (kx, ky, cx, cy), ``brg_i`` (node), ``mesh_f``, ``mesh_i``,
-    ``trq_f`` (signed torque N m, motor slope N m s/rad), ``trq_i`` (node), ``par_f``
-    (gravity), ``par_i`` (held node or -1, static flag, mass solver); nodes 0-based.
-    """
+def force_rows(system: System, mass_solver: int = 0) -> ForceRows:
+    """The rows of every force element and the global parameters (:class:`ForceRows`)."""
     brg_f = np.array([[b.kx, b.ky, b.cx, b.cy] for b in system.bearings], dtype=float).reshape(-1, 4)
     brg_i = np.array([b.node - 1 for b in system.bearings], dtype=np.int64)
     mesh_f = np.zeros((len(system.meshes), kin.N_MF))
@@ -104,9 +119,8 @@ def force_rows(system: System) -> dict[str, np.ndarray]:
     trq_i = np.array([t[0] for t in trq], dtype=np.int64)
     trq_f = np.array([[t[1], t[2]] for t in trq], dtype=float).reshape(-1, 2)
     par_f = np.array([system.gravity])
-    par_i = np.array([d.input_node - 1 if d.law == "speed" else -1, 0, 0], dtype=np.int64)
-    return {"brg_f": brg_f, "brg_i": brg_i, "mesh_f": mesh_f, "mesh_i": mesh_i, "trq_f": trq_f, "trq_i": trq_i,
-            "par_f": par_f, "par_i": par_i}  # fmt: skip
+    par_i = np.array([d.input_node - 1 if d.law == "speed" else -1, 0, mass_solver], dtype=np.int64)
+    return ForceRows(brg_f, brg_i, mesh_f, mesh_i, trq_f, trq_i, par_f, par_i)
 
 
-__all__ = ["force_rows", "mesh_row"]
+__all__ = ["ForceRows", "force_rows", "mesh_row"]

@@ -23,7 +23,7 @@ system of twice their number.
 
 The functions that take ``P`` are inlined where they are called: a call of a compiled function
 with the structure would count the references of each of its arrays. The integrators see the
-meshes only through :func:`next_switch_time`, :func:`hold_stiffness`
+meshes only through :func:`next_switch_time`, :func:`stiffness_record`, :func:`hold_stiffness`
 and :func:`release_stiffness`.
 """
 
@@ -35,26 +35,15 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
+from .forces import ForceRows
 
+from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
 from ..mesh.kinematics import (
     MF_RBA, MF_RBB, MF_SIGMA, MI_NODE_A, MI_NODE_B, MODE_AUTO, MO_F, MO_NX, MO_NY, N_MO, mesh_eval, mode_ahead,
     next_switch,
 )  # fmt: skip
-
-# node float columns (see gearrotor.dynamics.assembly; alpha is the nominal angular
-# acceleration of a speed ramp)
-NF_M, NF_J, NF_E, NF_CHI, NF_RHO, NF_PSI, NF_OMEGA, NF_CPSI, NF_SPSI, NF_CCHI, NF_SCHI, NF_ALPHA = range(12)
-N_NF = 12
-# global parameters: gravity; held node (-1: none), static flag, mass solver
-PF_G = 0
-PI_HELD, PI_STATIC, PI_MASS = 0, 1, 2
-#: Mass solvers (``par_i[PI_MASS]``): per node in closed form, or general (inverse of M0 + Woodbury).
-MASS_NODAL, MASS_GENERAL = 0, 1
-
-# work columns: actual speed, cos/sin of the actual angle, cos/sin of the eccentricity angle
-_PHID, _C, _S, _CE, _SE = range(5)
-N_WORK = 5
+from .layout import _BOW, _C, _CE, _PHID, _S, _SE, N_WORK, NF_ALPHA, NF_CCHI, NF_E, NF_M, NF_OMEGA, NF_SCHI, PF_G, PI_STATIC
+from .mass import accelerations
 
 
 class KernelData(NamedTuple):
@@ -68,7 +57,7 @@ class KernelData(NamedTuple):
     each DOF, ``grav`` the gravity load, ``acc_nom`` = M0 times the nominal accelerations;
     the inverse of the constrained M0 in CSR (``mp, mc, mv``) and, for the eccentric nodes
     ``ecc``, its columns ``zx, zy, zt`` and the block ``mee`` at their DOF; the force elements
-    (bearings ``brg_*``, torques ``trq_*``, meshes ``mesh_*``); ``par_f``, ``par_i``; and the
+    and global parameters ``rows`` (:class:`~gearrotor.dynamics.forces.ForceRows`); and the
     mutable per-mesh stiffness modes ``mesh_mode`` and scratch arrays ``sv``, ``cap``.
     ``mass_kind`` is an empty array whose number of dimensions selects the mass solver at
     compile time (1: per node in closed form, 2: general), so that each compiled version of
@@ -100,14 +89,7 @@ class KernelData(NamedTuple):
     zy: np.ndarray
     zt: np.ndarray
     mee: np.ndarray
-    brg_f: np.ndarray
-    brg_i: np.ndarray
-    mesh_f: np.ndarray
-    mesh_i: np.ndarray
-    trq_f: np.ndarray
-    trq_i: np.ndarray
-    par_f: np.ndarray
-    par_i: np.ndarray
+    rows: ForceRows
     mesh_mode: np.ndarray
     sv: np.ndarray
     cap: np.ndarray
@@ -118,12 +100,12 @@ class KernelData(NamedTuple):
 def support_and_mesh_forces(t, q, qd, P, f, mo):
     """Add the bearing, torque and mesh forces to ``f`` (they read x, y, theta of the nodes only)."""
     dof = P.dof
-    brg_f = P.brg_f
-    brg_i = P.brg_i
-    trq_f = P.trq_f
-    trq_i = P.trq_i
-    mesh_f = P.mesh_f
-    mesh_i = P.mesh_i
+    brg_f = P.rows.brg_f
+    brg_i = P.rows.brg_i
+    trq_f = P.rows.trq_f
+    trq_i = P.rows.trq_i
+    mesh_f = P.rows.mesh_f
+    mesh_i = P.rows.mesh_i
     mesh_mode = P.mesh_mode
     node_f = P.node_f
     for b in range(brg_i.shape[0]):
@@ -135,7 +117,7 @@ def support_and_mesh_forces(t, q, qd, P, f, mo):
     for k in range(trq_i.shape[0]):
         it = dof[trq_i[k], 2]
         f[it] += trq_f[k, 0] - trq_f[k, 1] * qd[it]
-    static_mode = P.par_i[PI_STATIC]
+    static_mode = P.rows.par_i[PI_STATIC]
     for k in range(mesh_i.shape[0]):
         mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f, dof, static_mode, mesh_mode[k], mo[k])
         F = mo[k, MO_F]
@@ -176,7 +158,7 @@ def forces(t, q, qd, P, W, f, mo):
         sv[r, 0] = q[r]
         sv[r, 1] = qd[r]
         sv[r, 2] = 0.0
-    g = P.par_f[PF_G]
+    g = P.rows.par_f[PF_G]
     # cos/sin of phi_i are carried from node to node: along a shaft phi_i - phi_(i-1) is the
     # twist of one segment (well below 0.01 rad), so the rotation by it is a short Taylor
     # series exact to round-off; a fresh sin/cos is taken whenever the step is larger.
@@ -217,6 +199,8 @@ def forces(t, q, qd, P, W, f, mo):
                 iy = dof[i, 1] if p == 0 else tilt[i, 1]
                 bx = c * bow0[i, 2 * p] - sn * bow0[i, 2 * p + 1]
                 by = sn * bow0[i, 2 * p] + c * bow0[i, 2 * p + 1]
+                W[i, _BOW + 2 * p] = bx
+                W[i, _BOW + 2 * p + 1] = by
                 sv[ix, 0] -= bx
                 sv[iy, 0] -= by
                 sv[ix, 1] += phid * by
@@ -254,153 +238,12 @@ def forces(t, q, qd, P, W, f, mo):
     for a in range(bowed.shape[0]):
         i = bowed[a]
         it = dof[i, 2]
-        c = W[i, _C]
-        sn = W[i, _S]
         for p in range(2):
             ix = dof[i, 0] if p == 0 else tilt[i, 0]
             if ix >= 0:
                 iy = dof[i, 1] if p == 0 else tilt[i, 1]
-                bx = c * bow0[i, 2 * p] - sn * bow0[i, 2 * p + 1]
-                by = sn * bow0[i, 2 * p] + c * bow0[i, 2 * p + 1]
-                f[it] += sv[ix, 2] * by - sv[iy, 2] * bx
+                f[it] += sv[ix, 2] * W[i, _BOW + 2 * p + 1] - sv[iy, 2] * W[i, _BOW + 2 * p]
     support_and_mesh_forces(t, q, qd, P, f, mo)
-
-
-@njit(cache=True, inline="always", error_model="numpy", nogil=True)
-def _nodal_accelerations(t, qd, f, P, W, acc):
-    """Per-node 3x3 mass matrices in closed form (MODEL.md section 7). With a nominal angular
-    acceleration alpha (a speed ramp) phi'' = alpha + theta'', which moves (J + m e^2) alpha to
-    the right-hand side of the rotation and m e alpha (sin a, -cos a) to the lateral ones."""
-    node_f = P.node_f
-    dof = P.dof
-    held = P.par_i[PI_HELD]
-    for i in range(node_f.shape[0]):
-        ix = dof[i, 0]
-        iy = dof[i, 1]
-        it = dof[i, 2]
-        m = node_f[i, NF_M]
-        J = node_f[i, NF_J]
-        e = node_f[i, NF_E]
-        alpha = node_f[i, NF_ALPHA]
-        if e != 0.0:
-            phid = W[i, _PHID]
-            ca = W[i, _CE]
-            sa = W[i, _SE]
-            mew2 = m * e * phid * phid
-            fxp = f[ix] + mew2 * ca + m * e * alpha * sa
-            fyp = f[iy] + mew2 * sa - m * e * alpha * ca
-            fth = f[it] - (J + m * e * e) * alpha
-            thdd = 0.0 if i == held else (fth + e * (sa * fxp - ca * fyp)) / J
-            acc[ix] = (fxp + m * e * sa * thdd) / m
-            acc[iy] = (fyp - m * e * ca * thdd) / m
-            acc[it] = thdd
-        else:
-            acc[ix] = f[ix] / m
-            acc[iy] = f[iy] / m
-            acc[it] = 0.0 if i == held else f[it] / J - alpha
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def _general_accelerations(f, node_f, dof, par_i, sv, ecc, acc_nom, mp, mc, mv, zx, zy, zt, mee, cap, W, acc):
-    """(M0 + eccentric couplings) qdd = f - M a_nominal + centrifugal terms, by Woodbury.
-
-    M = M0 + E D E^T with, per eccentric node a, the columns e_theta and
-    u = m e (-sin, cos) on (x, y) and D = [[diag(m e^2), I], [I, 0]]; then
-    qdd = g - Z (D^-1 + E^T Z)^-1 E^T g with g = M0^-1 f' and Z = M0^-1 E (the constant
-    columns ``zx, zy, zt`` combined with the current angles). The held DOF is constrained
-    in M0^-1 and left out of E.
-    """
-    nd = f.shape[0]
-    for r in range(nd):
-        sv[r, 3] = f[r] - acc_nom[r]
-    ne = ecc.shape[0]
-    for a in range(ne):
-        i = ecc[a]
-        m = node_f[i, NF_M]
-        e = node_f[i, NF_E]
-        alpha = node_f[i, NF_ALPHA]
-        phid = W[i, _PHID]
-        ca = W[i, _CE]
-        sa = W[i, _SE]
-        mew2 = m * e * phid * phid
-        sv[dof[i, 0], 3] += mew2 * ca + m * e * alpha * sa
-        sv[dof[i, 1], 3] += mew2 * sa - m * e * alpha * ca
-        sv[dof[i, 2], 3] -= m * e * e * alpha
-    held = par_i[PI_HELD]
-    if held >= 0:
-        sv[dof[held, 2], 3] = 0.0
-    for r in range(nd):
-        s = 0.0
-        for k in range(mp[r], mp[r + 1]):
-            s += mv[k] * sv[mc[k], 3]
-        acc[r] = s
-    if ne > 0:
-        n2 = 2 * ne
-        for a in range(ne):
-            i = ecc[a]
-            mea = node_f[i, NF_M] * node_f[i, NF_E]
-            sa = W[i, _SE]
-            ca = W[i, _CE]
-            for b in range(ne):
-                j = ecc[b]
-                meb = node_f[j, NF_M] * node_f[j, NF_E]
-                sb = W[j, _SE]
-                cb = W[j, _CE]
-                cap[a, b] = mee[3 * a + 2, 3 * b + 2]
-                tu = meb * (-sb * mee[3 * a + 2, 3 * b] + cb * mee[3 * a + 2, 3 * b + 1])
-                if a == b:
-                    tu += 1.0
-                cap[a, ne + b] = tu
-                cap[ne + b, a] = tu
-                uu = mea * meb * (sa * sb * mee[3 * a, 3 * b] - sa * cb * mee[3 * a, 3 * b + 1]
-                                  - ca * sb * mee[3 * a + 1, 3 * b] + ca * cb * mee[3 * a + 1, 3 * b + 1])  # fmt: skip
-                if a == b:
-                    uu -= mea * node_f[i, NF_E]
-                cap[ne + a, ne + b] = uu
-            cap[a, n2] = acc[dof[i, 2]]
-            cap[ne + a, n2] = mea * (-sa * acc[dof[i, 0]] + ca * acc[dof[i, 1]])
-        # Gaussian elimination with partial pivoting (the capacitance matrix is indefinite)
-        for a in range(n2):
-            p = a
-            big = abs(cap[a, a])
-            for r in range(a + 1, n2):
-                if abs(cap[r, a]) > big:
-                    big = abs(cap[r, a])
-                    p = r
-            if p != a:
-                for c in range(a, n2 + 1):
-                    tmp = cap[a, c]
-                    cap[a, c] = cap[p, c]
-                    cap[p, c] = tmp
-            piv = cap[a, a]
-            for r in range(a + 1, n2):
-                fac = cap[r, a] / piv
-                if fac != 0.0:
-                    for c in range(a, n2 + 1):
-                        cap[r, c] -= fac * cap[a, c]
-        for a in range(n2 - 1, -1, -1):
-            s = cap[a, n2]
-            for c in range(a + 1, n2):
-                s -= cap[a, c] * cap[c, n2]
-            cap[a, n2] = s / cap[a, a]
-        for a in range(ne):
-            i = ecc[a]
-            wt = cap[a, n2]
-            wu = cap[ne + a, n2] * node_f[i, NF_M] * node_f[i, NF_E]
-            cx = -wu * W[i, _SE]
-            cy = wu * W[i, _CE]
-            for r in range(nd):
-                acc[r] -= wt * zt[r, a] + cx * zx[r, a] + cy * zy[r, a]
-
-
-@njit(cache=True, inline="always", error_model="numpy", nogil=True)
-def accelerations(t, qd, f, P, W, acc):
-    """Accelerations from the forces ``f`` of :func:`forces` at the same state (module docstring)."""
-    if P.mass_kind.ndim == 1:
-        _nodal_accelerations(t, qd, f, P, W, acc)
-    else:
-        _general_accelerations(f, P.node_f, P.dof, P.par_i, P.sv, P.ecc, P.acc_nom, P.mp, P.mc, P.mv, P.zx, P.zy,
-                               P.zt, P.mee, P.cap, W, acc)  # fmt: skip
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
@@ -424,14 +267,14 @@ def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
     if with_velocity:
         for i in range(nd):
             out_qd[k, i] = y[nd + i]
-    for m in range(P.mesh_i.shape[0]):
+    for m in range(P.rows.mesh_i.shape[0]):
         for j in range(out_mesh.shape[2]):
             out_mesh[k, m, j] = mo[m, j]
-    for b in range(P.brg_i.shape[0]):
-        ix = P.dof[P.brg_i[b], 0]
-        iy = P.dof[P.brg_i[b], 1]
-        out_brg[k, b, 0] = P.brg_f[b, 0] * y[ix] + P.brg_f[b, 2] * y[nd + ix]
-        out_brg[k, b, 1] = P.brg_f[b, 1] * y[iy] + P.brg_f[b, 3] * y[nd + iy]
+    for b in range(P.rows.brg_i.shape[0]):
+        ix = P.dof[P.rows.brg_i[b], 0]
+        iy = P.dof[P.rows.brg_i[b], 1]
+        out_brg[k, b, 0] = P.rows.brg_f[b, 0] * y[ix] + P.rows.brg_f[b, 2] * y[nd + ix]
+        out_brg[k, b, 1] = P.rows.brg_f[b, 1] * y[iy] + P.rows.brg_f[b, 3] * y[nd + iy]
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -448,11 +291,17 @@ def next_switch_time(t, y, P):
     """Earliest predicted stiffness switch of any mesh after ``t`` (s); +inf if none."""
     nd = y.shape[0] // 2
     ts = math.inf
-    for m in range(P.mesh_i.shape[0]):
-        tm = next_switch(P.mesh_f[m], P.mesh_i[m], t, y[:nd], y[nd:], P.node_f, P.dof)
+    for m in range(P.rows.mesh_i.shape[0]):
+        tm = next_switch(P.rows.mesh_f[m], P.rows.mesh_i[m], t, y[:nd], y[nd:], P.node_f, P.dof)
         if tm < ts:
             ts = tm
     return ts
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def stiffness_record(P):
+    """A fresh record of the held stiffness modes for :func:`hold_stiffness` (none held yet)."""
+    return np.full(P.rows.mesh_i.shape[0], -2, dtype=np.int64)
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
@@ -464,8 +313,8 @@ def hold_stiffness(t, y, P, h, used):
     """
     nd = y.shape[0] // 2
     changed = False
-    for m in range(P.mesh_i.shape[0]):
-        mode = mode_ahead(P.mesh_f[m], P.mesh_i[m], t, y[:nd], y[nd:], P.node_f, P.dof, 0.5 * h)
+    for m in range(P.rows.mesh_i.shape[0]):
+        mode = mode_ahead(P.rows.mesh_f[m], P.rows.mesh_i[m], t, y[:nd], y[nd:], P.node_f, P.dof, 0.5 * h)
         P.mesh_mode[m] = mode
         if used[m] != mode:
             changed = True
@@ -476,7 +325,7 @@ def hold_stiffness(t, y, P, h, used):
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def release_stiffness(P):
     """Let the mesh position decide the stiffness again."""
-    for m in range(P.mesh_i.shape[0]):
+    for m in range(P.rows.mesh_i.shape[0]):
         P.mesh_mode[m] = MODE_AUTO
 
 

@@ -8,7 +8,7 @@ equations, with the Jacobian by central differences of the compiled force functi
 
 from __future__ import annotations
 
-from dataclasses import replace
+
 
 import numpy as np
 
@@ -118,7 +118,7 @@ def linearise(asm: Assembly, q0: np.ndarray | None = None) -> tuple[np.ndarray, 
     # of t = 0 is no part of the healthy system's stiffness
     mf = a.mesh_f.copy()
     mf[:, MF_NES] = 0.0
-    a = replace(a, mesh_f=mf)
+    a = a.with_rows(mesh_f=mf)
     qd0 = np.zeros(a.n_dof)
     K = -jacobian(a, q0, qd0, "q")
     C = -jacobian(a, q0, qd0, "qd")

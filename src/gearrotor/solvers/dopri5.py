@@ -9,7 +9,9 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
 
-from ..dynamics.kernel import hold_stiffness, next_switch_time, record, release_stiffness, rhs, state_ok
+from ..dynamics.kernel import (
+    hold_stiffness, next_switch_time, record, release_stiffness, rhs, state_ok, stiffness_record,
+)  # fmt: skip
 
 # Dormand-Prince tableau: stage s takes y + h sum_j A[s, j] k_j; its 6th row is the 5th-order
 # solution (B), whose evaluation k_7 is the first stage of the next step (FSAL); E the error weights.
@@ -40,7 +42,7 @@ def dopri5_samples(
     n = y.shape[0]
     ks = np.empty((7, n))
     yt = np.empty(n)
-    used = np.full(P.mesh_i.shape[0], -2, dtype=np.int64)
+    used = stiffness_record(P)
     tiny = 1e-9 * sample_dt
     fresh = True
     for k in range(n_samples):

@@ -16,7 +16,9 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
 
-from ..dynamics.kernel import hold_stiffness, next_switch_time, record_from, release_stiffness, rhs, state_ok
+from ..dynamics.kernel import (
+    hold_stiffness, next_switch_time, record_from, release_stiffness, rhs, state_ok, stiffness_record,
+)  # fmt: skip
 
 #: Stage nodes c_s and the weight of the previous stage in its input, a_s (classical RK4).
 C = np.array([0.0, 0.5, 0.5, 1.0])
@@ -36,7 +38,7 @@ def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh
     n = y.shape[0]
     ks = np.empty((4, n))
     yt = np.empty(n)
-    used = np.zeros(P.mesh_i.shape[0], dtype=np.int64)
+    used = stiffness_record(P)
     tiny = 1e-9 * dt
     for k in range(n_samples):
         tk = t0 + k * nsub * dt

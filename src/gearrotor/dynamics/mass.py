@@ -1,0 +1,152 @@
+"""The compiled mass solve: accelerations from the generalized forces (MODEL.md section 7).
+
+The mass matrix is the constant healthy M0 plus, at each eccentric node, the exact couplings
+m e on x-theta and y-theta and m e^2 on theta. Where M0 is diagonal per node (the chain model)
+each node's 3x3 system is solved in closed form; otherwise (beam shafts) with the constant
+inverse of M0 (sparse, block by block) and the Sherman-Morrison-Woodbury identity over the
+rank-2 couplings of the eccentric nodes, a dense system of twice their number.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
+from .layout import _CE, _PHID, _SE, NF_ALPHA, NF_E, NF_J, NF_M, PI_HELD
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def _nodal_accelerations(t, qd, f, P, W, acc):
+    """Per-node 3x3 mass matrices in closed form (MODEL.md section 7). With a nominal angular
+    acceleration alpha (a speed ramp) phi'' = alpha + theta'', which moves (J + m e^2) alpha to
+    the right-hand side of the rotation and m e alpha (sin a, -cos a) to the lateral ones."""
+    node_f = P.node_f
+    dof = P.dof
+    held = P.rows.par_i[PI_HELD]
+    for i in range(node_f.shape[0]):
+        ix = dof[i, 0]
+        iy = dof[i, 1]
+        it = dof[i, 2]
+        m = node_f[i, NF_M]
+        J = node_f[i, NF_J]
+        e = node_f[i, NF_E]
+        alpha = node_f[i, NF_ALPHA]
+        if e != 0.0:
+            phid = W[i, _PHID]
+            ca = W[i, _CE]
+            sa = W[i, _SE]
+            mew2 = m * e * phid * phid
+            fxp = f[ix] + mew2 * ca + m * e * alpha * sa
+            fyp = f[iy] + mew2 * sa - m * e * alpha * ca
+            fth = f[it] - (J + m * e * e) * alpha
+            thdd = 0.0 if i == held else (fth + e * (sa * fxp - ca * fyp)) / J
+            acc[ix] = (fxp + m * e * sa * thdd) / m
+            acc[iy] = (fyp - m * e * ca * thdd) / m
+            acc[it] = thdd
+        else:
+            acc[ix] = f[ix] / m
+            acc[iy] = f[iy] / m
+            acc[it] = 0.0 if i == held else f[it] / J - alpha
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _general_accelerations(f, node_f, dof, par_i, sv, ecc, acc_nom, mp, mc, mv, zx, zy, zt, mee, cap, W, acc):
+    """(M0 + eccentric couplings) qdd = f - M a_nominal + centrifugal terms, by Woodbury.
+
+    M = M0 + E D E^T with, per eccentric node a, the columns e_theta and
+    u = m e (-sin, cos) on (x, y) and D = [[diag(m e^2), I], [I, 0]]; then
+    qdd = g - Z (D^-1 + E^T Z)^-1 E^T g with g = M0^-1 f' and Z = M0^-1 E (the constant
+    columns ``zx, zy, zt`` combined with the current angles). The held DOF is constrained
+    in M0^-1 and left out of E.
+    """
+    nd = f.shape[0]
+    for r in range(nd):
+        sv[r, 3] = f[r] - acc_nom[r]
+    ne = ecc.shape[0]
+    for a in range(ne):
+        i = ecc[a]
+        m = node_f[i, NF_M]
+        e = node_f[i, NF_E]
+        alpha = node_f[i, NF_ALPHA]
+        phid = W[i, _PHID]
+        ca = W[i, _CE]
+        sa = W[i, _SE]
+        mew2 = m * e * phid * phid
+        sv[dof[i, 0], 3] += mew2 * ca + m * e * alpha * sa
+        sv[dof[i, 1], 3] += mew2 * sa - m * e * alpha * ca
+        sv[dof[i, 2], 3] -= m * e * e * alpha
+    held = par_i[PI_HELD]
+    if held >= 0:
+        sv[dof[held, 2], 3] = 0.0
+    for r in range(nd):
+        s = 0.0
+        for k in range(mp[r], mp[r + 1]):
+            s += mv[k] * sv[mc[k], 3]
+        acc[r] = s
+    if ne > 0:
+        n2 = 2 * ne
+        for a in range(ne):
+            i = ecc[a]
+            mea = node_f[i, NF_M] * node_f[i, NF_E]
+            sa = W[i, _SE]
+            ca = W[i, _CE]
+            for b in range(ne):
+                j = ecc[b]
+                meb = node_f[j, NF_M] * node_f[j, NF_E]
+                sb = W[j, _SE]
+                cb = W[j, _CE]
+                cap[a, b] = mee[3 * a + 2, 3 * b + 2]
+                tu = meb * (-sb * mee[3 * a + 2, 3 * b] + cb * mee[3 * a + 2, 3 * b + 1])
+                if a == b:
+                    tu += 1.0
+                cap[a, ne + b] = tu
+                cap[ne + b, a] = tu
+                uu = mea * meb * (sa * sb * mee[3 * a, 3 * b] - sa * cb * mee[3 * a, 3 * b + 1]
+                                  - ca * sb * mee[3 * a + 1, 3 * b] + ca * cb * mee[3 * a + 1, 3 * b + 1])  # fmt: skip
+                if a == b:
+                    uu -= mea * node_f[i, NF_E]
+                cap[ne + a, ne + b] = uu
+            cap[a, n2] = acc[dof[i, 2]]
+            cap[ne + a, n2] = mea * (-sa * acc[dof[i, 0]] + ca * acc[dof[i, 1]])
+        # Gaussian elimination with partial pivoting (the capacitance matrix is indefinite)
+        for a in range(n2):
+            p = a
+            big = abs(cap[a, a])
+            for r in range(a + 1, n2):
+                if abs(cap[r, a]) > big:
+                    big = abs(cap[r, a])
+                    p = r
+            if p != a:
+                for c in range(a, n2 + 1):
+                    tmp = cap[a, c]
+                    cap[a, c] = cap[p, c]
+                    cap[p, c] = tmp
+            piv = cap[a, a]
+            for r in range(a + 1, n2):
+                fac = cap[r, a] / piv
+                if fac != 0.0:
+                    for c in range(a, n2 + 1):
+                        cap[r, c] -= fac * cap[a, c]
+        for a in range(n2 - 1, -1, -1):
+            s = cap[a, n2]
+            for c in range(a + 1, n2):
+                s -= cap[a, c] * cap[c, n2]
+            cap[a, n2] = s / cap[a, a]
+        for a in range(ne):
+            i = ecc[a]
+            wt = cap[a, n2]
+            wu = cap[ne + a, n2] * node_f[i, NF_M] * node_f[i, NF_E]
+            cx = -wu * W[i, _SE]
+            cy = wu * W[i, _CE]
+            for r in range(nd):
+                acc[r] -= wt * zt[r, a] + cx * zx[r, a] + cy * zy[r, a]
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def accelerations(t, qd, f, P, W, acc):
+    """Accelerations from the forces ``f`` of :func:`gearrotor.dynamics.kernel.forces` at the same state."""
+    if P.mass_kind.ndim == 1:
+        _nodal_accelerations(t, qd, f, P, W, acc)
+    else:
+        _general_accelerations(f, P.node_f, P.dof, P.rows.par_i, P.sv, P.ecc, P.acc_nom, P.mp, P.mc, P.mv, P.zx, P.zy,
+                               P.zt, P.mee, P.cap, W, acc)  # fmt: skip
