@@ -333,6 +333,8 @@ dt = "1.25 us"
 def test_strings_with_units_in_the_file():
     system, options = loads(PAPER_WITH_UNITS)
     expected = gr.presets.paper(bow={"pinion_shaft": 0.05e-3})
+    # the preset balances its load torque ("auto", issue 14); the file gives the same 60 N m explicitly
+    expected = dataclasses.replace(expected, drive=dataclasses.replace(expected.drive, output_torque=60.0))
     assert_same_system(system, expected, rel=1e-12)
     assert system.drive.input_speed == pytest.approx(rpm(2000.0), rel=1e-14)
     assert system.meshes[0].backlash == pytest.approx(40e-6, rel=1e-14)

@@ -90,9 +90,32 @@ def test_string_without_unit_for_a_dimensional_quantity():
     assert "has no unit" in str(info.value) and "expected a length" in str(info.value)
 
 
-def test_string_without_unit_is_fine_for_dimensionless_and_angles():
+def test_string_without_unit_is_fine_for_dimensionless_only():
+    # issue 14: a bare "90" for a phase was read as 90 rad. A plain TOML number stays SI (rad);
+    # a string must carry its unit (docs/reliability.md).
     assert to_si("0.07", "dimensionless", "f") == pytest.approx(0.07)
-    assert to_si("0.5", "angle", "f") == pytest.approx(0.5)
+    assert to_si(0.5, "angle", "f") == 0.5
+    with pytest.raises(ConfigError) as info:
+        to_si("90", "angle", "bow[0].phase")
+    assert info.value.field == "bow[0].phase" and "has no unit" in str(info.value) and "'90 deg'" in str(info.value)
+
+
+@pytest.mark.parametrize("value, expected", [
+    ("2000 1/min", 2000 * 2 * math.pi / 60), ("2000 min^-1", 2000 * 2 * math.pi / 60), ("2000/min", 2000 * 2 * math.pi / 60),
+    ("33.3 Hz", 33.3 * 2 * math.pi), ("2 1/s", 4 * math.pi), ("2000 rpm", 2000 * 2 * math.pi / 60), ("3 rad/s", 3.0),
+])  # fmt: skip
+def test_reciprocal_time_speeds_count_revolutions(value, expected):
+    """issue 14: "2000 1/min" gave 318 rpm (cycles read as radians)."""
+    assert to_si(value, "speed", "drive.input_speed") == pytest.approx(expected, rel=1e-14)
+
+
+@pytest.mark.parametrize("value, dimension", [("mm", "length"), ("rpm", "speed"), ("deg", "angle"), (" N/m", "stiffness"),
+                                              ("kg", "mass")])  # fmt: skip
+def test_unit_without_number_is_refused(value, dimension):
+    """issue 14: backlash = "mm" was read as 1 mm."""
+    with pytest.raises(ConfigError) as info:
+        to_si(value, dimension, "mesh[0].backlash")
+    assert info.value.field == "mesh[0].backlash" and "expected a number first" in str(info.value)
 
 
 @pytest.mark.parametrize("value", ["forty", "40 furlongs per fortnight squared", "mm mm mm 3", "((", ""])

@@ -56,7 +56,7 @@ def paper(kinematics: str = "involute", bow: dict[str, float] | None = None) -> 
         Mesh("pinion", "gear", k_single=2.43e8, k_double=4.27e8, damping_ratio=0.07, backlash=40e-6,
              kinematics=kinematics, contact_ratio=None, gamma0=0.0, mesh_phase=0.0, name="mesh"),
     )  # fmt: skip
-    drive = Drive(input_node=1, input_speed=rpm(2000.0), input_torque=50.0, output_node=11, output_torque=60.0, law="torque")
+    drive = Drive(input_node=1, input_speed=rpm(2000.0), input_torque=50.0, output_node=11, output_torque=None, law="torque")
     bows = tuple(Bow(shaft=name, magnitude=rho, phase=0.0, shape="single-bend") for name, rho in (bow or {}).items() if rho > 0)
     return System(shafts, gears, bearings, meshes, drive, bows=bows, gravity=9.81, name="paper")
 

@@ -8,7 +8,9 @@ simulation.
 
 from __future__ import annotations
 
+import bisect
 import math
+from collections import deque
 from dataclasses import dataclass, replace
 from functools import cached_property
 
@@ -16,7 +18,9 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..mesh import geometry
-from ..mesh.stiffness import TABLE_POINTS, PairGeometry, PotentialEnergy, StiffnessCurve, StiffnessModel
+from ..mesh.stiffness import TABLE_POINTS, PairGeometry, StiffnessCurve
+from .checks import check_consistency, validate_stiffness as _validate_stiffness
+from .checks import validate_stiffness_curve as _validate_stiffness_curve
 from .elements import (
     BOW_FORMULATIONS,
     BOW_SHAPES,
@@ -97,10 +101,10 @@ class System:
         return tuple(out)
 
     def shaft_of_node(self, node: int) -> int:
-        """Index of the shaft that holds global node ``node``."""
-        for i, (s, first) in enumerate(zip(self.shafts, self.shaft_first_node)):
-            if first <= node < first + s.n_nodes:
-                return i
+        """Index of the shaft that holds global node ``node`` (a bisection: O(log shafts))."""
+        i = bisect.bisect_right(self.shaft_first_node, node) - 1
+        if isinstance(node, int) and 0 <= i < len(self.shafts) and node < self.shaft_first_node[i] + self.shafts[i].n_nodes:
+            return i
         raise ConfigError("node", f"node {node} is out of range 1..{self.n_nodes}")
 
     def shaft_index(self, name: str) -> int:
@@ -110,31 +114,39 @@ class System:
                 return i
         raise ConfigError("shaft", f"no shaft named {name!r} (shafts: {[s.name for s in self.shafts]})")
 
+    @cached_property
+    def _gears_by_name(self) -> dict[str, Gear]:
+        return {g.name: g for g in reversed(self.gears)}  # the first of equal names, as a scan would find
+
     def gear(self, name: str) -> Gear:
         """The gear named ``name``."""
-        for g in self.gears:
-            if g.name == name:
-                return g
-        raise ConfigError("gear", f"no gear named {name!r} (gears: {[g.name for g in self.gears]})")
+        g = self._gears_by_name.get(name)
+        if g is None:
+            raise ConfigError("gear", f"no gear named {name!r} (gears: {[g.name for g in self.gears]})")
+        return g
 
     # ------------------------------------------------------------------ derived
     @cached_property
     def shaft_speeds(self) -> tuple[float, ...]:
         """Signed nominal speed of each shaft (rad/s, CCW > 0), from the input and the ratios."""
         speeds: list[float | None] = [None] * len(self.shafts)
-        speeds[self.shaft_of_node(self.drive.input_node)] = self.drive.input_speed
-        changed = True
-        while changed:
-            changed = False
-            for m in self.meshes:
-                ga, gb = self.gear(m.gear_a), self.gear(m.gear_b)
-                sa, sb = self.shaft_of_node(ga.node), self.shaft_of_node(gb.node)
-                if speeds[sa] is not None and speeds[sb] is None:
-                    speeds[sb] = -speeds[sa] * ga.teeth / gb.teeth
-                    changed = True
-                elif speeds[sb] is not None and speeds[sa] is None:
-                    speeds[sa] = -speeds[sb] * gb.teeth / ga.teeth
-                    changed = True
+        start = self.shaft_of_node(self.drive.input_node)
+        speeds[start] = self.drive.input_speed
+        # breadth-first over the meshes from the input shaft: linear in the number of meshes,
+        # whatever order they are listed in
+        links: dict[int, list[tuple[int, int, int]]] = {}
+        for m in self.meshes:
+            ga, gb = self.gear(m.gear_a), self.gear(m.gear_b)
+            sa, sb = self.shaft_of_node(ga.node), self.shaft_of_node(gb.node)
+            links.setdefault(sa, []).append((sb, ga.teeth, gb.teeth))
+            links.setdefault(sb, []).append((sa, gb.teeth, ga.teeth))
+        queue = deque([start])
+        while queue:
+            here = queue.popleft()
+            for there, z_here, z_there in links.get(here, ()):
+                if speeds[there] is None:
+                    speeds[there] = -speeds[here] * z_here / z_there
+                    queue.append(there)
         for i, w in enumerate(speeds):
             if w is None:
                 raise ConfigError(
@@ -465,38 +477,7 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
                 f"eccentricity {e.value:.4g} m exceeds a tenth of the shaft diameter: "
                 f"expected at most {dmin / 10:.4g} m",
             )
-
-
-def _validate_stiffness(sys: System, m: Mesh, p: str) -> None:
-    """A mesh with a stiffness model other than the default rectangular wave."""
-    model = m.stiffness
-    if not isinstance(model, StiffnessModel):
-        raise ConfigError(f"{p}.stiffness", f"expected a model of gearrotor.mesh.stiffness, got {model!r}")
-    for key in ("k_single", "k_double"):
-        if getattr(m, key) is not None:
-            raise ConfigError(
-                f"{p}.{key}",
-                f"belongs to the rectangular stiffness model; the mesh has stiffness = {model.name!r}: "
-                f"expected {key} = None",
-            )
-    model.check(p)
-
-
-def _validate_stiffness_curve(sys: System, m: Mesh, p: str) -> None:
-    """The checks of a stiffness model that need the gear pair (after the mesh's own checks)."""
-    model = m.stiffness
-    if isinstance(model, PotentialEnergy) and m.contact_ratio is not None:
-        raise ConfigError(
-            f"{p}.contact_ratio",
-            'the potential-energy model takes the path of contact from the gear geometry: expected "auto"',
-        )
-    check = getattr(model, "check_geometry", None)
-    if check is not None:
-        check(sys.pair_geometry(m), p)
-    curve = sys.mesh_stiffness(m)
-    if not np.all(np.isfinite(curve.k)) or not curve.min() > 0:
-        raise ConfigError(f"{p}.stiffness", f"the {model.name} model gives a stiffness down to {curve.min():.4g} N/m: "
-                          "expected a positive stiffness over the whole cycle")  # fmt: skip
+    check_consistency(sys)
 
 
 __all__ = ["System", "MeshGeometry"]
