@@ -250,7 +250,8 @@ class Simulation:
 
 
 def simulate(system: System, options: SimulationOptions | None = None, *, progress: bool = False,
-             store: str | None = None, **kwargs):  # fmt: skip
+             store: str | None = None, force: bool = False, max_time: float | None = None, echo=None,
+             **kwargs):  # fmt: skip
     """Simulate ``system`` and return its steady-state :class:`~gearrotor.results.Result`.
 
     Parameters
@@ -265,6 +266,11 @@ def simulate(system: System, options: SimulationOptions | None = None, *, progre
     store : path-like, optional
         Stream the samples to this netCDF file as they are computed (memory stays bounded
         whatever the duration) and return a lazily loaded result over it.
+    force, max_time, echo
+        The cost estimate (:func:`gearrotor.estimate.check`): a run estimated above
+        ``max_time`` (s, default 4 h) is refused unless ``force``; ``echo`` receives the
+        one-line estimate. After the run, a mean speed that left its nominal value
+        (:mod:`gearrotor.results.drift`) is written to the result's attributes and warned about.
     """
     from .results.result import Result
 
@@ -274,7 +280,11 @@ def simulate(system: System, options: SimulationOptions | None = None, *, progre
         if unknown:
             raise TypeError(f"simulate() got unexpected keyword arguments {sorted(unknown)}")
         options = replace(options, **kwargs)
+    from .estimate import check, check_counts
+
+    check_counts(options)  # before any set-up
     sim = Simulation(system, options)
+    check(sim, store=store, force=force, max_time=max_time, echo=echo)
     sink = None
     if store is not None:
         from .results.store import NetCDFStore
@@ -294,7 +304,9 @@ def simulate(system: System, options: SimulationOptions | None = None, *, progre
         if sink is not None:
             sink.abort()
         raise
+    from .results.drift import mark_drift
+
     if sink is not None:
-        sink.close(out.stats)
-        return Result.load(store, lazy=True)
-    return Result.from_run(sim, out)
+        sink.close(out.stats, drift=True)
+        return mark_drift(Result.load(store, lazy=True))
+    return mark_drift(Result.from_run(sim, out))

@@ -69,9 +69,9 @@ class AnalysisResult:
     def save(self, path: str | os.PathLike) -> Path:
         """Write the dataset to netCDF atomically."""
         path = Path(path)
-        with atomic_path(path) as tmp:
-            self.ds.to_netcdf(tmp, engine="netcdf4")
-        return path
+        from ..results.io import write_netcdf
+
+        return write_netcdf(self.ds, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "AnalysisResult":

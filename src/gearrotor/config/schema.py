@@ -404,7 +404,22 @@ def loads(text: str) -> tuple[System, SimulationOptions]:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError("file", f"not valid TOML: {exc}") from None
+    except RecursionError:  # tomllib recurses once per level of nested inline tables or arrays
+        raise ConfigError("file", "not a configuration: tables or arrays nested too deeply to read") from None
     return from_dict(data)
+
+
+def read_text(path: Path) -> str:
+    """The text of a configuration file (UTF-8); a binary or UTF-16 file raises :class:`ConfigError`."""
+    raw = path.read_bytes()
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff") or (len(raw) > 1 and b"\x00" in raw[:200]):
+        raise ConfigError(str(path), "not a UTF-8 text file (UTF-16 or binary): expected a TOML file in UTF-8, "
+                                     "e.g. as written by 'gearrotor config'")  # fmt: skip
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(str(path), f"not a UTF-8 text file (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}): "
+                                     "expected a TOML file in UTF-8")  # fmt: skip
 
 
 def load(path: str | Path) -> tuple[System, SimulationOptions]:
@@ -412,4 +427,4 @@ def load(path: str | Path) -> tuple[System, SimulationOptions]:
     path = Path(path)
     if not path.is_file():
         raise ConfigError(str(path), "no such configuration file")
-    return loads(path.read_text())
+    return loads(read_text(path))

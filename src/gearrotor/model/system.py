@@ -14,7 +14,6 @@ from collections import deque
 from dataclasses import dataclass, replace
 from functools import cached_property
 
-import numpy as np
 
 from ..errors import ConfigError
 from ..mesh import geometry

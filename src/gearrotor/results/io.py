@@ -42,3 +42,33 @@ def _umask() -> int:
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+@contextmanager
+def no_cluster_lock() -> Iterator[None]:
+    """While xarray writes netCDF, use a local lock even if a ``distributed.Client`` is open.
+
+    With a Client open, ``Dataset.to_netcdf`` takes a cluster-wide ``distributed.Lock``
+    through the scheduler; a driver interrupted (SIGTERM) while it waits for that lock, or a
+    scheduler that is gone, deadlocks it. The studies write their files from the driver only,
+    so a process-local lock is all that is needed. (dask's ``scheduler`` setting is what xarray
+    consults to choose its lock.)
+    """
+    try:
+        import dask
+    except ImportError:  # pragma: no cover - a dependency
+        yield
+        return
+    with dask.config.set(scheduler="synchronous"):
+        yield
+
+
+def write_netcdf(ds, path: str | os.PathLike, **kwargs) -> Path:
+    """Write the :class:`xarray.Dataset` ``ds`` to ``path`` atomically, without a cluster lock.
+
+    ``kwargs`` go to :meth:`xarray.Dataset.to_netcdf` (engine netcdf4).
+    """
+    path = Path(path)
+    with atomic_path(path) as tmp, no_cluster_lock():
+        ds.to_netcdf(tmp, engine="netcdf4", **kwargs)
+    return path

@@ -20,7 +20,7 @@ import numpy as np
 import xarray as xr
 
 from .dataset import build_dataset
-from .io import atomic_path
+from .io import atomic_path, write_netcdf
 from .metrics import METRICS, is_steady, summary
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -89,9 +89,7 @@ class Result:
         """Write the dataset to netCDF atomically (temporary file, then rename)."""
         path = Path(path)
         enc = {v: {"zlib": True, "complevel": 1} for v in self.ds.data_vars if self.ds[v].ndim >= 1 and "time" in self.ds[v].dims}
-        with atomic_path(path) as tmp:
-            self.ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)
-        return path
+        return write_netcdf(self.ds, path, encoding=enc)
 
     @classmethod
     def load(cls, path: str | os.PathLike, lazy: bool = False) -> "Result":

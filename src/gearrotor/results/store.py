@@ -9,17 +9,72 @@ never replaces an earlier result. The file has the layout of :meth:`Result.save`
 
 from __future__ import annotations
 
+import errno
+import glob
 import os
+import shutil
 import tempfile
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .dataset import static_parts, time_variables
+from .drift import drift_attrs, speed_drift
+from .io import _umask
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..simulation import Simulation
+
+
+def _write_error(path: Path, exc: BaseException) -> OSError:
+    """An :class:`OSError` for a failed write of ``path``: "no space left" when the disk is full."""
+    try:
+        free = shutil.disk_usage(path.parent).free
+    except OSError:
+        free = None
+    if getattr(exc, "errno", None) == errno.ENOSPC or (free is not None and free < 1 << 20):
+        return OSError(errno.ENOSPC, "no space left on the device: the run was stopped and nothing was written "
+                                     "(an earlier file of this name is untouched)", str(path))  # fmt: skip
+    return OSError(errno.EIO, f"cannot write the result ({type(exc).__name__}: {exc}); nothing was written",
+                   str(path))  # fmt: skip
+
+
+def clean_stale_temporaries(path: str | os.PathLike) -> list[Path]:
+    """Remove the temporary files of ``path`` (``.<name>.<pid>.*.tmp``) whose run is gone.
+
+    A run killed with SIGKILL cannot remove its temporary file. A temporary file whose
+    process id is no longer alive is removed; one without a process id in its name (an
+    older gearrotor) if it is older than an hour. Returns the removed files.
+    """
+    path = Path(path)
+    removed = []
+    for tmp in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+        parts = tmp.name[len(path.name) + 2:].split(".")
+        pid = int(parts[0]) if parts and parts[0].isdigit() else None
+        stale = (not _alive(pid)) if pid is not None else (time.time() - _mtime(tmp) > 3600)
+        if stale and pid != os.getpid():
+            tmp.unlink(missing_ok=True)
+            removed.append(tmp)
+    return removed
+
+
+def _mtime(p: Path) -> float:
+    try:
+        return p.stat().st_mtime
+    except OSError:
+        return time.time()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 class NetCDFStore:
@@ -38,7 +93,8 @@ class NetCDFStore:
 
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent)
+        clean_stale_temporaries(self.path)
+        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.{os.getpid()}.", suffix=".tmp", dir=self.path.parent)
         os.close(fd)
         self._tmp = Path(tmp)
         self.sim = sim
@@ -64,7 +120,13 @@ class NetCDFStore:
         self._vars: dict = {}
 
     def write(self, time: np.ndarray, q: np.ndarray, qd: np.ndarray | None, mesh: np.ndarray, bearing: np.ndarray) -> None:
-        """Append a block of samples."""
+        """Append a block of samples; a failed write (full disk) raises :class:`OSError` naming the file."""
+        try:
+            self._write(time, q, qd, mesh, bearing)
+        except (RuntimeError, OSError) as exc:
+            raise _write_error(self.path, exc) from None
+
+    def _write(self, time, q, qd, mesh, bearing) -> None:
         data = time_variables(self.sim.assembly, q, qd, mesh, bearing)
         k0, k1 = self.n, self.n + len(time)
         self.nc["time"][k0:k1] = time
@@ -77,14 +139,43 @@ class NetCDFStore:
             self._vars[name][k0:k1] = values
         self.n = k1
 
-    def close(self, stats: dict) -> Path:
-        """Write the attributes, close, and rename onto the final path."""
-        _, _, attrs = static_parts(self.sim, stats)
-        for k, v in attrs.items():
-            self.nc.setncattr(k, v)
-        self.nc.close()
-        os.replace(self._tmp, self.path)
+    def close(self, stats: dict, drift: bool = False) -> Path:
+        """Write the attributes, close, and rename onto the final path (mode as a plain ``open``).
+
+        With ``drift``, the mean-speed check of :mod:`gearrotor.results.drift` is written into
+        the attributes too. A failure (full disk) removes the temporary file and raises
+        :class:`OSError` naming the file.
+        """
+        try:
+            _, _, attrs = static_parts(self.sim, stats)
+            if drift:
+                attrs.update(drift_attrs(self._drift()))
+            for k, v in attrs.items():
+                self.nc.setncattr(k, v)
+            self.nc.close()
+            os.chmod(self._tmp, 0o666 & ~_umask())  # mkstemp made it 0600
+            os.replace(self._tmp, self.path)
+        except BaseException as exc:
+            self.abort()
+            if isinstance(exc, (RuntimeError, OSError)):
+                raise _write_error(self.path, exc) from None
+            raise
         return self.path
+
+    def _drift(self) -> dict[int, float]:
+        nc = self.nc
+        nodes = sorted({int(v) for name in ("mesh_node_a", "mesh_node_b") if name in nc.variables
+                        for v in np.atleast_1d(nc[name][:])})  # fmt: skip
+        if not nodes or "theta" not in nc.variables or self.n < 2:
+            return {}
+        index = {int(v): i for i, v in enumerate(np.asarray(nc["node"][:]))}
+        nominal = np.asarray(nc["nominal_speed"][:])
+        acc = np.asarray(nc["nominal_acceleration"][:]) if "nominal_acceleration" in nc.variables else None
+        th = nc["theta"]
+        theta = {n: np.asarray(th[[0, self.n - 1], index[n]]) for n in nodes}
+        time = np.asarray(nc["time"][[0, self.n - 1]])
+        return speed_drift(time, theta, {n: float(nominal[index[n]]) for n in nodes},
+                           None if acc is None else {n: float(acc[index[n]]) for n in nodes})  # fmt: skip
 
     def abort(self) -> None:
         """Close and remove the temporary file (the final path is left untouched)."""

@@ -23,18 +23,12 @@ the same interruption while cases run) loses only the cases in flight.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import contextlib
 import dataclasses
 import functools
 import hashlib
-import math
 import os
 import signal
-import socket
 import threading
-import time
-import traceback
-import uuid
 from collections import deque
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
@@ -42,15 +36,12 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ..errors import ConfigError
+from .backends import (WORKER_DIED, ClusterError, _DaskBackend, _Outcome, _ProcessBackend, _SerialBackend,  # noqa: F401
+                       dask_timeout, execute)
 from .store import DONE, FAILED, CaseRecord, CaseStore, jsonable
 
 if TYPE_CHECKING:  # pragma: no cover
     import xarray as xr
-
-#: Message recorded for a case whose worker process died.
-WORKER_DIED = ("the worker process died while running this case (killed, out of memory, or a crash in "
-               "compiled code)")  # fmt: skip
-
 
 @dataclass(frozen=True)
 class Case:
@@ -118,181 +109,6 @@ def as_output(value: Any) -> CaseOutput:
                     f"{type(value).__name__}")  # fmt: skip
 
 
-@dataclass
-class _Outcome:
-    status: str
-    metrics: dict
-    data: Any
-    error: str
-    traceback: str
-    wall_s: float
-    worker: str
-
-
-def execute(func: Callable[[Case], Any], case: Case) -> _Outcome:
-    """Run one case (in a worker); an exception becomes a ``failed`` outcome with its message."""
-    t0 = time.perf_counter()
-    worker = f"{socket.gethostname()}:{os.getpid()}"
-    try:
-        with _one_blas_thread():
-            out = as_output(func(case))
-        metrics = {str(k): float(v) for k, v in out.metrics.items()}
-        return _Outcome(DONE, metrics, out.data, "", "", time.perf_counter() - t0, worker)
-    except Exception as exc:
-        message = " ".join(f"{type(exc).__name__}: {exc}".split())
-        return _Outcome(FAILED, {}, None, message, traceback.format_exc(), time.perf_counter() - t0, worker)
-
-
-def _one_blas_thread():
-    """While a case runs, BLAS (the eigenvalues of the default step) uses one thread: the
-    parallelism is across cases, and N workers with N BLAS threads each would fight for the cores."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - a dependency; without it, no limit
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
-
-
-# ---------------------------------------------------------------------- back-ends
-class _SerialBackend:
-    """Runs each case in the calling process, when it is submitted."""
-
-    window = 1
-    workers = 1
-
-    def submit(self, func, case) -> cf.Future:
-        fut: cf.Future = cf.Future()
-        fut.set_result(execute(func, case))
-        return fut
-
-    def wait(self, futures):
-        return set(futures), set()
-
-    def outcome(self, fut) -> _Outcome | None:
-        return fut.result()
-
-    def restart(self) -> None:  # pragma: no cover - nothing can break
-        pass
-
-    def abort(self) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-class _ProcessBackend:
-    """A local process pool; as many cases in flight as workers, so a dead worker is found."""
-
-    def __init__(self, workers: int, mp_context=None):
-        self.workers = workers
-        self.window = workers
-        self._ctx = mp_context
-        self._pool: cf.ProcessPoolExecutor | None = None
-
-    def _executor(self) -> cf.ProcessPoolExecutor:
-        if self._pool is None:
-            import multiprocessing as mp
-
-            ctx = mp.get_context(self._ctx) if isinstance(self._ctx, str) else self._ctx
-            self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_worker_init)
-        return self._pool
-
-    def submit(self, func, case) -> cf.Future:
-        return self._executor().submit(execute, func, case)
-
-    def wait(self, futures):
-        return cf.wait(futures, return_when=cf.FIRST_COMPLETED)
-
-    def outcome(self, fut) -> _Outcome | None:
-        """The case's outcome, or None if the pool broke (a worker died)."""
-        try:
-            return fut.result()
-        except cf.process.BrokenProcessPool:
-            return None
-
-    def restart(self) -> None:
-        self.abort()
-
-    def abort(self) -> None:
-        """Stop the pool now: cancel what waits, end the worker processes."""
-        pool, self._pool = self._pool, None
-        if pool is None:
-            return
-        processes = list(getattr(pool, "_processes", {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for p in processes:
-            if p.is_alive():
-                p.terminate()
-        for p in processes:
-            p.join(timeout=5)
-
-    def close(self) -> None:
-        pool, self._pool = self._pool, None
-        if pool is not None:
-            pool.shutdown(wait=True)
-
-
-def _worker_init() -> None:
-    """In a pool worker: the default SIGTERM (the parent ends its workers with it) and no SIGINT
-    (Ctrl-C reaches the whole process group; the parent alone handles it and ends the workers)."""
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-class _DaskBackend:
-    """A Dask distributed cluster; every pending case is submitted at once (Dask schedules them)."""
-
-    window = math.inf
-
-    def __init__(self, scheduler: Any):
-        from distributed import Client
-
-        if isinstance(scheduler, Client):
-            self.client, self._own = scheduler, False
-        elif isinstance(scheduler, str):
-            try:
-                self.client, self._own = Client(scheduler, timeout="30s"), True
-            except OSError as exc:
-                raise ConfigError("scheduler", f"cannot reach the Dask scheduler at {scheduler!r} ({exc})") from None
-        elif hasattr(scheduler, "scheduler_address"):
-            self.client, self._own = Client(scheduler), True
-        else:
-            raise ConfigError("scheduler", f"expected a scheduler address 'tcp://host:port', a distributed.Client or a "
-                                           f"cluster object, got {type(scheduler).__name__}")  # fmt: skip
-        self.workers = max(1, sum(self.client.nthreads().values()))
-
-    def submit(self, func, case):
-        from .store import file_stem
-
-        return self.client.submit(execute, func, case, pure=False,
-                                  key=f"gearrotor-{file_stem(case.id)}-{uuid.uuid4().hex[:8]}")  # fmt: skip
-
-    def wait(self, futures):
-        from distributed import wait
-
-        done, not_done = wait(futures, return_when="FIRST_COMPLETED")
-        return set(done), set(not_done)
-
-    def outcome(self, fut) -> _Outcome:
-        from distributed import KilledWorker
-
-        try:
-            return fut.result()
-        except KilledWorker as exc:
-            return _Outcome(FAILED, {}, None, f"{WORKER_DIED}: {exc}", "", 0.0, "")
-
-    def restart(self) -> None:  # pragma: no cover - Dask reschedules by itself
-        pass
-
-    def abort(self) -> None:
-        pass
-
-    def close(self) -> None:
-        if self._own:
-            self.client.close()
-
-
 # ---------------------------------------------------------------------- runner
 class Runner:
     """Runs batches of cases on one set of workers (kept between :meth:`run` calls).
@@ -311,15 +127,21 @@ class Runner:
         The multiprocessing start method of the local pool (``"fork"``, ``"spawn"``,
         ``"forkserver"``); default the platform's. With ``"spawn"`` the case function must be
         importable (defined in a module).
+    timeout : float, optional
+        With ``scheduler``: the bound on connecting and on a cluster without workers (s);
+        default :func:`~gearrotor.studies.backends.dask_timeout` (the environment variable
+        ``GEARROTOR_DASK_TIMEOUT``, else 30 s).
     """
 
-    def __init__(self, workers: int | None = None, scheduler: Any = None, progress: bool = True, mp_context=None):
+    def __init__(self, workers: int | None = None, scheduler: Any = None, progress: bool = True, mp_context=None,
+                 timeout: float | None = None):  # fmt: skip
         if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
             raise ConfigError("workers", f"expected a number of worker processes >= 1, got {workers!r}")
         self.workers = workers
         self.scheduler = scheduler
         self.progress = progress
         self.mp_context = mp_context
+        self.timeout = timeout
         self._backend = None
 
     def __enter__(self) -> "Runner":
@@ -337,7 +159,7 @@ class Runner:
     def _get_backend(self):
         if self._backend is None:
             if self.scheduler is not None:
-                self._backend = _DaskBackend(self.scheduler)
+                self._backend = _DaskBackend(self.scheduler, self.timeout if self.timeout is not None else dask_timeout())
             else:
                 n = self.workers or os.cpu_count() or 1
                 self._backend = _SerialBackend() if n == 1 else _ProcessBackend(n, self.mp_context)
@@ -517,4 +339,4 @@ def _canonical(obj: Any) -> Any:
     return ("repr", type(obj).__qualname__, repr(obj))
 
 
-__all__ = ["Case", "CaseOutput", "Runner", "run_cases", "execute", "as_output", "WORKER_DIED"]
+__all__ = ["Case", "CaseOutput", "Runner", "run_cases", "execute", "as_output", "WORKER_DIED", "ClusterError"]

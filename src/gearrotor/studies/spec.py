@@ -155,7 +155,9 @@ def load_study(path: str | Path) -> StudySpec:
     path = Path(path)
     if not path.is_file():
         raise ConfigError(str(path), "no such study file")
-    return loads_study(path.read_text(), base_dir=path.parent)
+    from ..config.schema import read_text
+
+    return loads_study(read_text(path), base_dir=path.parent)
 
 
 def loads_study(text: str, base_dir: str | Path = ".") -> StudySpec:
@@ -164,6 +166,8 @@ def loads_study(text: str, base_dir: str | Path = ".") -> StudySpec:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError("study", f"not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError("study", "not a study: tables or arrays nested too deeply to read") from None
     return study_from_dict(data, base_dir, source=text)
 
 
@@ -418,7 +422,8 @@ def run_study(spec: StudySpec, out: str | Path, *, workers: int | None = None, s
     from .sweep import bifurcation, frequency_sweep
 
     out = Path(out)
-    store = CaseStore(out)
+    store = CaseStore(out)  # locks the folder: one run per study folder at a time
+    store.claim({"kind": spec.kind, "name": spec.name, "parameters": [p.path for p in spec.parameters]})
     if spec.source:
         write_text(out / "study.toml", spec.source)
     if spec.kind == "grid":

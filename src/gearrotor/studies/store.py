@@ -13,6 +13,11 @@ study killed at any instant leaves only complete files and every record's data e
 records are the truth; ``index.csv`` is derived from them and may lag by the cases of the last
 second when a study is killed (it is rewritten on the next run). ``CaseStore(None)`` keeps
 everything in memory.
+
+A store on a folder holds an exclusive lock on ``<folder>/.lock`` (``flock``) while it is open
+in a process: a second study run on the same folder (another process) is refused with a
+:class:`~gearrotor.errors.ConfigError` instead of deleting the first one's temporary files. The
+lock dies with its process, so a killed study never leaves the folder locked.
 """
 
 from __future__ import annotations
@@ -22,12 +27,14 @@ import json
 import math
 import os
 import re
+import socket
 import time
+import weakref
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
-from ..results.io import atomic_path
+from ..results.io import atomic_path, write_netcdf
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -36,6 +43,8 @@ if TYPE_CHECKING:  # pragma: no cover
 #: Status of a finished case.
 DONE, FAILED = "done", "failed"
 INDEX_FILE = "index.csv"
+#: The identity of the study that owns a store's folder (:meth:`CaseStore.claim`).
+STUDY_ID_FILE = "study-id.json"
 #: Shortest interval between two rewrites of ``index.csv`` while a study runs (s).
 INDEX_INTERVAL = 1.0
 
@@ -123,6 +132,9 @@ class CaseStore:
                 from ..errors import ConfigError
 
                 raise ConfigError("store", f"{self.path} exists and is not a folder")
+            self.path.mkdir(parents=True, exist_ok=True)
+            self._lock_key = _acquire(self.path)
+            weakref.finalize(self, _release, self._lock_key)
             (self.path / "records").mkdir(parents=True, exist_ok=True)
             (self.path / "data").mkdir(parents=True, exist_ok=True)
             self._clean_temporaries()
@@ -173,6 +185,36 @@ class CaseStore:
     def _record_path(self, case_id: str) -> Path:
         return self.path / "records" / f"{file_stem(case_id)}.json"
 
+    # ------------------------------------------------------------------ ownership
+    def claim(self, identity: Mapping[str, Any]) -> None:
+        """Mark the folder as the store of the study ``identity`` (JSON data: kind, name,
+        parameter paths); refuse if it already holds the cases of a different study.
+
+        Two studies with the same case ids would otherwise overwrite each other's records.
+        """
+        if self.path is None:
+            return
+        path = self.path / STUDY_ID_FILE
+        mine = jsonable(dict(identity))
+        if path.is_file():
+            try:
+                theirs = json.loads(path.read_text())
+            except ValueError:
+                theirs = None
+            if theirs is not None and theirs != mine:
+                from ..errors import ConfigError
+
+                def show(d):
+                    return ", ".join(f"{k} {v!r}" for k, v in d.items())
+
+                raise ConfigError("--out", f"the folder {self.path} holds another study ({show(theirs)}), not this one "
+                                           f"({show(mine)}): expected an empty folder or one of the same study "
+                                           "(to resume it)")  # fmt: skip
+            if theirs == mine:
+                return
+        with atomic_path(path) as tmp:
+            tmp.write_text(json.dumps(mine, indent=1))
+
     # ------------------------------------------------------------------ writing
     def put(self, record: CaseRecord, data: "xr.Dataset | None" = None) -> None:
         """Store a finished case: its data (if any), then its record, each atomically."""
@@ -186,8 +228,7 @@ class CaseStore:
                 self._data.pop(record.id, None)
         else:
             if data is not None:
-                with atomic_path(self._data_path(record.id)) as tmp:
-                    data.to_netcdf(tmp, engine="netcdf4")
+                write_netcdf(data, self._data_path(record.id))
             with atomic_path(self._record_path(record.id)) as tmp:
                 tmp.write_text(json.dumps(asdict(record), indent=1, allow_nan=True))
         self._records[record.id] = record
@@ -231,6 +272,46 @@ class CaseStore:
             table.to_csv(tmp, index=False)
         self._index_written = now
         return path
+
+
+#: Study folders locked by this process: real path -> [file descriptor, number of open stores].
+_LOCKS: dict[str, list[int]] = {}
+LOCK_FILE = ".lock"
+
+
+def _acquire(folder: Path) -> str:
+    """Lock ``folder`` for this process (re-entrant within it); refuse if another process holds it."""
+    import fcntl
+
+    from ..errors import ConfigError
+
+    key = os.path.realpath(folder)
+    held = _LOCKS.get(key)
+    if held is not None:
+        held[1] += 1
+        return key
+    fd = os.open(os.path.join(key, LOCK_FILE), os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        owner = os.pread(fd, 200, 0).decode(errors="replace").strip() or "another process"
+        os.close(fd)
+        raise ConfigError("--out", f"the study folder {folder} is in use by a running study ({owner}): expected "
+                                   "one run per folder; wait for it to end, or give another --out") from None  # fmt: skip
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, f"pid {os.getpid()} on {socket.gethostname()}\n".encode(), 0)
+    _LOCKS[key] = [fd, 1]
+    return key
+
+
+def _release(key: str) -> None:
+    held = _LOCKS.get(key)
+    if held is None:
+        return
+    held[1] -= 1
+    if held[1] <= 0:
+        del _LOCKS[key]
+        os.close(held[0])  # closing the descriptor releases the flock
 
 
 def _metric_column(name: str, known: Mapping[str, tuple[str, str]], taken: set[str]) -> str:
