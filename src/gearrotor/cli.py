@@ -10,6 +10,7 @@ when a simulation fails (:class:`~gearrotor.SimulationError`) or a file cannot b
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from dataclasses import replace
@@ -18,7 +19,9 @@ from pathlib import Path
 import click
 
 from . import __version__
-from .errors import ConfigError, SimulationError
+from ._cli_guard import Terminated, load_result, one_line, run_limits, show_warnings, strict_plausibility
+from ._cli_guard import terminate_as_interrupt
+from .errors import ConfigError, GearRotorError, SimulationError
 from .model.elements import KINEMATICS
 from .model.presets import PAPER_CASES, PRESETS
 from .simulation import SimulationOptions
@@ -54,12 +57,22 @@ class _Group(click.Group):
         except OSError as exc:
             where = f"{exc.filename}: " if exc.filename else ""
             raise _Failure(f"{where}{exc.strerror or exc}", 1) from None
+        except GearRotorError as exc:  # e.g. a Dask cluster without workers
+            raise _Failure(str(exc), 1) from None
+        except (click.ClickException, click.exceptions.Exit, click.Abort):
+            raise
+        except Exception as exc:  # noqa: BLE001 - the last resort: one line, not a traceback
+            handled = one_line(exc)
+            if handled is None:
+                raise
+            raise _Failure(*handled) from None
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         try:
-            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+            with terminate_as_interrupt(), show_warnings():
+                rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         except click.exceptions.NoArgsIsHelpError as exc:
             exc.show()
             sys.exit(exc.exit_code)
@@ -70,7 +83,11 @@ class _Group(click.Group):
                 message += f" (see '{ctx.command_path} --help')"
             click.echo(f"error: {message}", err=True)
             sys.exit(exc.exit_code)
-        except click.Abort:
+        except click.Abort as exc:
+            if isinstance(exc.__cause__, Terminated):
+                click.echo("error: terminated (SIGTERM): the unfinished run wrote nothing; earlier results are kept",
+                           err=True)  # fmt: skip
+                sys.exit(143)
             click.echo("error: interrupted", err=True)
             sys.exit(130)
         sys.exit(rv if isinstance(rv, int) else 0)
@@ -120,21 +137,26 @@ def _kinematics_option(f):
                         help=_KINEMATICS_HELP)(f)  # fmt: skip
 
 
+def _limit_options(f):
+    """--force and --max-time: the estimate's limit on the wall time of a run (gearrotor.estimate)."""
+    f = click.option("--force", is_flag=True, help="Run even if the estimated wall time is above --max-time.")(f)
+    return click.option("--max-time", "max_time", type=TIME, default=None,
+                        help="Refuse a run estimated to take longer (s, or with a unit, e.g. '2 h'; default 4 h, or "
+                             "$GEARROTOR_MAX_RUN_TIME).")(f)  # fmt: skip
+
+
+def _strict_option(f):
+    return click.option("--strict", is_flag=True,
+                        help="Refuse implausible values (a backlash of metres, a stiffness in N/mm, a mass in g, ...) "
+                             "instead of warning.")(f)  # fmt: skip
+
+
 def _progress_option(f):
     return click.option("--no-progress", "no_progress", is_flag=True, help="Do not show progress bars.")(f)
 
 
 def _load_result(path: Path):
-    from .results import Result
-
-    if not path.is_file():
-        raise ConfigError(str(path), "no such result file")
-    try:
-        result = Result.load(path)
-        summary = result.summary()
-    except (OSError, ValueError, KeyError) as exc:
-        raise ConfigError(str(path), f"not a gearrotor result file ({exc})") from None
-    return result, summary
+    return load_result(path)
 
 
 def _describe(result, path: Path | None = None) -> str:
@@ -164,7 +186,8 @@ def main():
 @click.option("--case", "cases", multiple=True, type=click.Choice(list(PAPER_CASES)),
               help="Run only this case (repeatable; default all five). A figure needs all its cases.")  # fmt: skip
 @_progress_option
-def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
+@_limit_options
+def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress, force, max_time):
     """Run the paper's five bow cases and write their results, summary.csv and figures.
 
     Writes <case>.nc for healthy, pinion-0.01mm, pinion-0.03mm, pinion-0.05mm and
@@ -177,6 +200,9 @@ def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
     from .studies.tables import format_table
 
     matplotlib.use("Agg")
+    run_limits(force, max_time)
+    _estimate_paper(kinematics, SimulationOptions(transient=transient, duration=duration, sample_dt=sample_dt),
+                    len(cases) or len(PAPER_CASES), force)  # fmt: skip
 
     def done(case, result, seconds):
         click.echo(f"{case}: done in {seconds:.1f} s", err=True)
@@ -191,17 +217,56 @@ def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
     click.echo(f"wrote {out}/ in {wall:.1f} s wall time")
 
 
+def _estimate_paper(kinematics: str, options: SimulationOptions, n_cases: int, force: bool) -> None:
+    """Print the estimate of the paper study and refuse it above the time limit (before any case runs)."""
+    from .estimate import check
+    from .model.presets import paper as paper_preset
+    from .simulation import Simulation
+
+    sim = Simulation(paper_preset(kinematics=kinematics), options)
+    est = check(sim, store="result.nc", force=True, echo=_echo_estimate("per case "))
+    _total_limit(est.wall_s * n_cases, n_cases, force)
+
+
+def _echo_estimate(head: str = ""):
+    """Print an estimate (one line on stderr) if the run is long enough for it to matter."""
+    from .estimate import ECHO_ABOVE
+
+    def echo(est):
+        if not est.wall_s < ECHO_ABOVE:
+            click.echo(f"{head}{est}", err=True)
+
+    return echo
+
+
+def _total_limit(total_s: float, n_cases: int, force: bool) -> None:
+    from .estimate import ECHO_ABOVE, _seconds, max_run_time
+
+    limit = max_run_time()
+    if not total_s < ECHO_ABOVE:
+        click.echo(f"estimate: {n_cases} case(s), about {_seconds(total_s)} in all", err=True)
+    if not total_s <= limit and not force:
+        raise ConfigError("simulation.duration", f"the study is estimated at {_seconds(total_s)}, above the limit of "
+                                                 f"{_seconds(limit)}: expected shorter runs, --force, or a higher "
+                                                 "--max-time")  # fmt: skip
+
+
 @main.command()
 @click.argument("config_file", metavar="CONFIG.toml", type=click.Path(path_type=Path))
 @_out_option("Folder for result.nc (created if missing; an existing result.nc is replaced only on success).")
 @_time_options(note=" Default: the configuration's.")
 @_progress_option
-def simulate(config_file, out, duration, transient, sample_dt, no_progress):
+@_strict_option
+@_limit_options
+def simulate(config_file, out, duration, transient, sample_dt, no_progress, strict, force, max_time):
     """Simulate the system of CONFIG.toml and write DIR/result.nc.
 
     CONFIG.toml is a configuration as written by 'gearrotor config'. The options override its
     [simulation] table. The samples are streamed to the file as they are computed, so memory
-    does not grow with the duration. Prints the summary metrics (lengths in µm).
+    does not grow with the duration. Prints the run's estimate first (steps, memory, wall
+    time; a run above --max-time is refused without --force) and the summary metrics (lengths
+    in µm). A run whose mean speed left the nominal one (e.g. unbalanced torques) ends with an
+    error (exit code 1), its result kept with the warning in its attributes.
     """
     from .simulation import simulate as run
     from .studies.tables import format_summary
@@ -210,16 +275,21 @@ def simulate(config_file, out, duration, transient, sample_dt, no_progress):
     times = {"duration": duration, "transient": transient, "sample_dt": sample_dt}
     overrides = {k: v for k, v in times.items() if v is not None}
     options = replace(options, **overrides)  # validated here, before anything runs
+    strict_plausibility(system, strict)
+    run_limits(force, max_time)
     _ready_out(out)
     t0 = time.perf_counter()
     path = out / "result.nc"
     # streamed to a temporary file and renamed at the end: flat memory for long records, and
     # an interrupted run never replaces an earlier result.nc
-    result = run(system, options, progress=not no_progress, store=path)
+    result = run(system, options, progress=not no_progress, store=path, echo=_echo_estimate())
     wall = time.perf_counter() - t0
     click.echo(_describe(result, path))
     click.echo(format_summary(result.summary()))
     click.echo(f"wrote {path} in {wall:.1f} s wall time")
+    drift = result.ds.attrs.get("speed_drift_warning", "")
+    if drift:
+        raise SimulationError(f"{path}: {drift} (the result was written, with this warning in its attributes)")
 
 
 @main.command(short_help="Print a preset as commented TOML.")
@@ -306,8 +376,16 @@ def _study_table(df, max_rows: int = 40) -> str:
               help="Run the cases on the Dask cluster of this scheduler (e.g. tcp://host:8786) instead of local processes.")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="Local worker processes (default: all cores; 1 runs the cases in this process).")
+@click.option("--scheduler-timeout", "scheduler_timeout", type=TIME, default=None,
+              help="With --scheduler: give up connecting, or waiting on a cluster without workers, after this long "
+                   "(s; default 30 s, or $GEARROTOR_DASK_TIMEOUT).")  # fmt: skip
+@click.option("--allow-failures", "allow_failures", is_flag=True,
+              help="Exit with code 0 even if some cases failed (default: exit code 1, failures listed).")
 @_progress_option
-def sweep(study_file, out, scheduler, workers, no_progress):
+@_strict_option
+@_limit_options
+def sweep(study_file, out, scheduler, workers, scheduler_timeout, allow_failures, no_progress, strict, force,
+          max_time):  # fmt: skip
     """Run the study of STUDY.toml into DIR.
 
     STUDY.toml names a base system (a preset or a configuration file), the varied parameters
@@ -321,6 +399,14 @@ def sweep(study_file, out, scheduler, workers, no_progress):
     from .studies.spec import RESULT_FILES, run_study
 
     spec = _load_study(study_file)
+    if scheduler_timeout is not None:
+        if not scheduler_timeout > 0:
+            raise ConfigError("--scheduler-timeout", f"expected a positive time, got {scheduler_timeout!r}")
+        from .studies.backends import DASK_TIMEOUT_ENV
+
+        os.environ[DASK_TIMEOUT_ENV] = repr(float(scheduler_timeout))
+    run_limits(force, max_time)
+    _estimate_study(spec, strict, force, workers)
     _ready_out(out)
     t0 = time.perf_counter()
     result = run_study(spec, out, workers=workers, scheduler=scheduler, progress=not no_progress)
@@ -339,6 +425,29 @@ def sweep(study_file, out, scheduler, workers, no_progress):
     else:
         click.echo(_study_table(df.drop(columns=[c for c in df.columns if c.startswith("poincare")], errors="ignore")))
     click.echo(f"wrote {out}/ ({RESULT_FILES[spec.kind]}.nc, .csv, index.csv) in {wall:.1f} s wall time")
+    if failed and not allow_failures:
+        bad = df[df["status"] == "failed"]
+        for _, row in bad.head(20).iterrows():
+            click.echo(f"failed: {row['id']}: {row.get('error', '')}", err=True)
+        more = f" (and {len(bad) - 20} more)" if len(bad) > 20 else ""
+        raise _Failure(f"{failed} of {len(df)} case(s) failed{more}, listed above and in {out}/index.csv; rerun with "
+                       "--allow-failures to exit 0 anyway", 1)  # fmt: skip
+
+
+def _estimate_study(spec, strict: bool, force: bool, workers: int | None) -> None:
+    """The plausibility of a study's base system and, for a grid, the estimate of all its cases."""
+    from .estimate import check
+    from .simulation import Simulation
+    from .studies.spec import build, study_cases
+
+    system, options = build(spec.base)
+    strict_plausibility(system, strict)
+    if spec.kind != "grid":
+        return
+    n_cases = len(study_cases(spec))
+    est = check(Simulation(system, options), store="case.nc", force=True,
+                echo=_echo_estimate("base case "))  # fmt: skip
+    _total_limit(est.wall_s * n_cases / max(1, workers or os.cpu_count() or 1), n_cases, force)
 
 
 def _register_analyses() -> None:

@@ -37,6 +37,11 @@ STEP_COST = 2.5e-6
 SETUP_COST = 3e-9
 #: Default limit on the estimated wall time of one run (s) before ``force`` is needed: 4 h.
 MAX_RUN_TIME = 4 * 3600.0
+#: The environment variable of the time limit (the CLI's ``--max-time`` and ``--force`` set it,
+#: so that it reaches the runs of a study in its worker processes too).
+MAX_RUN_TIME_ENV = "GEARROTOR_MAX_RUN_TIME"
+#: The CLI prints the estimate of runs estimated at this wall time or more (s).
+ECHO_ABOVE = 10.0
 #: An automatic step below this (s) is reported: the run needs more than 1e8 steps per second simulated.
 SMALL_STEP = 1e-8
 #: The largest number of samples of one record (2**40): a guard against overflowing the counters.
@@ -107,7 +112,7 @@ def _seconds(s: float) -> str:
     return f"{s / 86400:.3g} days"
 
 
-def _env_float(name: str, default: float) -> float:
+def _env_float(name: str, default: float, allow_inf: bool = False) -> float:
     text = os.environ.get(name, "")
     if not text:
         return default
@@ -115,7 +120,7 @@ def _env_float(name: str, default: float) -> float:
         value = float(text)
     except ValueError:
         value = math.nan
-    if not (math.isfinite(value) and value > 0):
+    if not ((math.isfinite(value) or (allow_inf and value == math.inf)) and value > 0):
         raise ConfigError(name, f"expected a positive number of seconds, got {text!r}")
     return value
 
@@ -126,8 +131,9 @@ def step_cost() -> float:
 
 
 def max_run_time() -> float:
-    """The default time limit (s): ``$GEARROTOR_MAX_RUN_TIME`` or :data:`MAX_RUN_TIME`."""
-    return _env_float("GEARROTOR_MAX_RUN_TIME", MAX_RUN_TIME)
+    """The default time limit (s): ``$GEARROTOR_MAX_RUN_TIME`` (``inf``: none, the CLI's
+    ``--force``) or :data:`MAX_RUN_TIME`."""
+    return _env_float(MAX_RUN_TIME_ENV, MAX_RUN_TIME, allow_inf=True)
 
 
 def check_counts(options) -> None:
@@ -214,7 +220,8 @@ def check(sim: "Simulation", store: str | os.PathLike | None = None, force: bool
     max_time : float, optional
         Limit on the estimated wall time (s); default :func:`max_run_time`.
     echo : callable, optional
-        Called with the one-line estimate (the CLI prints it).
+        Called with the :class:`Estimate` (the CLI prints it, as one line, for runs estimated
+        at :data:`ECHO_ABOVE` s or more).
 
     Raises
     ------
@@ -225,7 +232,7 @@ def check(sim: "Simulation", store: str | os.PathLike | None = None, force: bool
     """
     est = estimate(sim, streamed=store is not None)
     if echo is not None:
-        echo(str(est))
+        echo(est)
     limit = max_run_time() if max_time is None else float(max_time)
     if est.memory_bytes > 0.8 * available_memory():
         raise ConfigError("simulation.duration", f"the record needs {_bytes(est.memory_bytes)} of memory, more than "

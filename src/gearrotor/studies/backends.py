@@ -320,7 +320,7 @@ def _connect(scheduler: Any, timeout: float):
     from distributed import Client
 
     where = getattr(scheduler, "scheduler_address", scheduler)
-    if isinstance(scheduler, str) and not re.fullmatch(r"(tcp|tls|inproc|ucx|ws|wss)://[^\s/]+(:\d+)?/?", scheduler):
+    if isinstance(scheduler, str) and not re.fullmatch(r"[a-z]+://\S+|[^\s:/]+:\d+", scheduler.strip()):
         raise ConfigError("scheduler", f"{scheduler!r} is not a Dask scheduler address: expected e.g. "
                                        "'tcp://host:8786'")  # fmt: skip
     box: dict[str, Any] = {}
