@@ -286,11 +286,11 @@ def simulate(system: System, options: SimulationOptions | None = None, *, progre
     sim = Simulation(system, options)
     check(sim, store=store, force=force, max_time=max_time, echo=echo)
     sink = None
-    if store is not None:
-        from .results.store import NetCDFStore
-
-        sink = NetCDFStore(store, sim)
     try:
+        if store is not None:
+            from .results.store import NetCDFStore
+
+            sink = NetCDFStore(store, sim)  # removes its temporary file itself if interrupted while created
         if progress:
             from tqdm.auto import tqdm
 

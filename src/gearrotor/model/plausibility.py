@@ -53,9 +53,9 @@ RANGES: dict[str, tuple[float, float, str, str]] = {
     "diameter": (1e-3, 2.0, "m", "a shaft diameter is usually 5 mm-1 m; write e.g. '20 mm'"),
     "length": (1e-3, 20.0, "m", "a shaft segment is usually 1 mm-5 m; write e.g. '30 mm'"),
     "face_width": (5e-4, 1.0, "m", "a face width is usually 2-500 mm; write e.g. '20 mm'"),
-    "bearing_stiffness": (1e5, 1e11, "N/m", "a bearing stiffness is usually 1e6-1e10 N/m (N/mm is 1000 times "
+    "bearing_stiffness": (1e6, 1e11, "N/m", "a bearing stiffness is usually 1e6-1e10 N/m (N/mm is 1000 times "
                                             "smaller: write e.g. '6.56e5 N/mm')"),
-    "mesh_stiffness": (1e6, 1e11, "N/m", "a mesh stiffness is usually 1e7-1e10 N/m (N/mm is 1000 times smaller: "
+    "mesh_stiffness": (5e6, 1e11, "N/m", "a mesh stiffness is usually 1e7-1e10 N/m (N/mm is 1000 times smaller: "
                                          "write e.g. '2.43e5 N/mm')"),
     "youngs_modulus": (1e9, 1e12, "Pa", "a Young's modulus is usually 10-400 GPa; write e.g. '206 GPa'"),
     "shear_modulus": (5e8, 5e11, "Pa", "a shear modulus is usually 5-160 GPa; write e.g. '79.2 GPa'"),

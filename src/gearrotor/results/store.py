@@ -9,6 +9,7 @@ never replaces an earlier result. The file has the layout of :meth:`Result.save`
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import glob
 import os
@@ -95,29 +96,35 @@ class NetCDFStore:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         clean_stale_temporaries(self.path)
         fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.{os.getpid()}.", suffix=".tmp", dir=self.path.parent)
-        os.close(fd)
         self._tmp = Path(tmp)
-        self.sim = sim
-        self.n = 0
-        self.nc = netCDF4.Dataset(self._tmp, "w", format="NETCDF4")
-        static, coords, _ = static_parts(sim, {})
-        self.nc.createDimension("time", None)
-        for name, spec in coords.items():
-            dims, values = spec[0], np.asarray(spec[1])
-            self.nc.createDimension(dims, len(values))
-            var = self.nc.createVariable(name, str if values.dtype.kind in "US" else values.dtype, (dims,))
-            var[:] = values.astype(object) if values.dtype.kind in "US" else values
-            for k, v in (spec[2] if len(spec) > 2 else {}).items():
-                var.setncattr(k, v)
-        tvar = self.nc.createVariable("time", "f8", ("time",))
-        tvar.units = "s"
-        for name, (dims, values, *rest) in static.items():
-            values = np.asarray(values)
-            var = self.nc.createVariable(name, values.dtype, dims)
-            var[:] = values
-            for k, v in (rest[0] if rest else {}).items():
-                var.setncattr(k, v)
-        self._vars: dict = {}
+        os.close(fd)
+        try:
+            self.sim = sim
+            self.n = 0
+            self.nc = netCDF4.Dataset(self._tmp, "w", format="NETCDF4")
+            static, coords, _ = static_parts(sim, {})
+            self.nc.createDimension("time", None)
+            for name, spec in coords.items():
+                dims, values = spec[0], np.asarray(spec[1])
+                self.nc.createDimension(dims, len(values))
+                var = self.nc.createVariable(name, str if values.dtype.kind in "US" else values.dtype, (dims,))
+                var[:] = values.astype(object) if values.dtype.kind in "US" else values
+                for k, v in (spec[2] if len(spec) > 2 else {}).items():
+                    var.setncattr(k, v)
+            tvar = self.nc.createVariable("time", "f8", ("time",))
+            tvar.units = "s"
+            for name, (dims, values, *rest) in static.items():
+                values = np.asarray(values)
+                var = self.nc.createVariable(name, values.dtype, dims)
+                var[:] = values
+                for k, v in (rest[0] if rest else {}).items():
+                    var.setncattr(k, v)
+            self._vars: dict = {}
+        except BaseException:
+            with contextlib.suppress(Exception):
+                self.nc.close()
+            self._tmp.unlink(missing_ok=True)
+            raise
 
     def write(self, time: np.ndarray, q: np.ndarray, qd: np.ndarray | None, mesh: np.ndarray, bearing: np.ndarray) -> None:
         """Append a block of samples; a failed write (full disk) raises :class:`OSError` naming the file."""
