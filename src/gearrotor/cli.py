@@ -427,8 +427,12 @@ def sweep(study_file, out, scheduler, workers, scheduler_timeout, allow_failures
     click.echo(f"wrote {out}/ ({RESULT_FILES[spec.kind]}.nc, .csv, index.csv) in {wall:.1f} s wall time")
     if failed and not allow_failures:
         bad = df[df["status"] == "failed"]
+        from .results.metrics import METRICS
+
+        keys = [c for c in df.columns if c not in ("status", "error", "wall_s") and c.split(" [")[0] not in METRICS]
         for _, row in bad.head(20).iterrows():
-            click.echo(f"failed: {row['id']}: {row.get('error', '')}", err=True)
+            which = row["id"] if "id" in row else ", ".join(f"{k} = {row[k]}" for k in keys)
+            click.echo(f"failed: {which}: {row.get('error', '')}", err=True)
         more = f" (and {len(bad) - 20} more)" if len(bad) > 20 else ""
         raise _Failure(f"{failed} of {len(df)} case(s) failed{more}, listed above and in {out}/index.csv; rerun with "
                        "--allow-failures to exit 0 anyway", 1)  # fmt: skip

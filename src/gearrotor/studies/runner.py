@@ -192,6 +192,8 @@ class Runner:
             raise ConfigError("cases", f"case ids must be unique, got duplicates {dup[:5]}")
         tokens = {c.id: c.token for c in cases}
         pending = deque(c for c in cases if not _finished(store.get(c.id), tokens[c.id], retry_failed))
+        if pending and self.scheduler is not None:
+            self._get_backend()  # connect (or fail, within the timeout) before the progress bar shows
         bar = _bar(len(cases), len(cases) - len(pending), desc, self.progress)
         waiting = {c.id for c in pending}
         failed = sum(1 for i in ids if i not in waiting and (r := store.get(i)) is not None and r.status == FAILED)
