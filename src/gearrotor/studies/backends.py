@@ -302,13 +302,28 @@ class _DaskBackend:
     def restart(self) -> None:  # pragma: no cover - Dask reschedules by itself
         pass
 
+    def cancel(self, futures) -> None:
+        """Cancel ``futures`` on the cluster, giving up after 2 s (an interrupted driver must stop
+        promptly; the futures of a client that closes are released by the scheduler anyway)."""
+        if not futures:
+            return
+        thread = threading.Thread(target=_quiet_cancel, args=(self.client, futures), daemon=True,
+                                  name="gearrotor-dask-cancel")  # fmt: skip
+        thread.start()
+        thread.join(2.0)
+
     def abort(self) -> None:
         pass
 
     def close(self) -> None:
         if self._own:
             with contextlib.suppress(Exception):
-                self.client.close(timeout=min(self.timeout, 5.0))
+                self.client.close(timeout=min(self.timeout, 3.0))
+
+
+def _quiet_cancel(client, futures) -> None:
+    with contextlib.suppress(Exception):
+        client.cancel(futures)
 
 
 def _connect(scheduler: Any, timeout: float):

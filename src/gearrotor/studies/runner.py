@@ -246,8 +246,11 @@ class Runner:
                     backend.restart()
         except BaseException:
             if backend is not None:
-                for fut in running:
-                    fut.cancel()
+                if isinstance(backend, _DaskBackend):
+                    backend.cancel(list(running))  # one bounded call, not one round trip per future
+                else:
+                    for fut in running:
+                        fut.cancel()
                 backend.abort()
                 if isinstance(backend, _ProcessBackend):
                     self._backend = None
