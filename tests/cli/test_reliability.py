@@ -5,7 +5,6 @@ See docs/reliability.md for the table of classes. Every run here is a few ms of 
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import signal
@@ -18,7 +17,7 @@ import numpy as np
 import pytest
 
 import gearrotor as gr
-from gearrotor.config import from_dict, loads
+from gearrotor.config import loads
 from gearrotor.errors import ConfigError
 from tests.cli.helpers import assert_one_line_error, run
 
