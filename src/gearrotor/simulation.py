@@ -268,8 +268,8 @@ def simulate(system: System, options: SimulationOptions | None = None, *, progre
         whatever the duration) and return a lazily loaded result over it.
     force, max_time, echo
         The cost estimate (:func:`gearrotor.estimate.check`): a run estimated above
-        ``max_time`` (s, default 4 h) is refused unless ``force``; ``echo`` receives the
-        one-line estimate. After the run, a mean speed that left its nominal value
+        ``max_time`` (s, default 4 h) is refused unless ``force``; ``echo`` is called with
+        the :class:`~gearrotor.estimate.Estimate`. After the run, a mean speed that left its nominal value
         (:mod:`gearrotor.results.drift`) is written to the result's attributes and warned about.
     """
     from .results.result import Result
