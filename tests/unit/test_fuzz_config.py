@@ -84,7 +84,7 @@ def _apply(data: dict, m) -> dict:
     value = parent[key]
     x = _number(value)
     if kind == "scale" and x is not None:
-        parent[key] = x * factor if not isinstance(value, int) else int(min(x * factor, 10**6))
+        parent[key] = x * factor if not isinstance(value, int) else int(min(x * factor, 60))  # no 10^6-node shafts
     elif kind == "negate" and x is not None:
         parent[key] = -x
     elif kind == "zero":
