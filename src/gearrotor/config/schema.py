@@ -62,7 +62,10 @@ class _Table:
             if default is _REQUIRED:
                 raise ConfigError(self.field(key), f"is missing: expected {expected}")
             return default
-        return self.data.pop(key)
+        value = self.data.pop(key)
+        if value is None:  # TOML has no null; a dict from Python may: never let it stand for "absent"
+            raise ConfigError(self.field(key), f"expected {expected}, got None")
+        return value
 
     def quantity(self, key: str, dimension: str, default: Any = _REQUIRED) -> float:
         v = self.raw(key, default, _expected(dimension))
