@@ -155,8 +155,11 @@ def test_a_short_simulate_ends_in_a_result_or_one_error_line(data, tmp_path_fact
     last = res.stderr.strip().splitlines()[-1]
     assert res.exit_code in (1, 2) and last.startswith("error: "), out
     TALLY[f"run: exit {res.exit_code}"] += 1
-    if res.exit_code == 1 and "mean speed" in last:
-        TALLY["run: drift caught"] += 1
+    if res.exit_code == 1:
+        kind = ("drift caught" if "mean speed" in last else "diverged" if "diverged" in last else
+                "computation failed" if "computation failed" in last else "internal error" if "internal error" in last
+                else "other")  # fmt: skip
+        TALLY[f"run: exit 1, {kind}"] += 1
 
 
 def _toml(data: dict) -> str:
