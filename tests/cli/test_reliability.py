@@ -5,6 +5,7 @@ See docs/reliability.md for the table of classes. Every run here is a few ms of 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import signal
@@ -166,6 +167,21 @@ def test_shaft_speeds_are_linear_in_the_mesh_order():
     speeds = system.shaft_speeds
     assert time.perf_counter() - t0 < 1.0  # was 69 s (cubic)
     assert speeds[-1] == pytest.approx(100.0 * (-1) ** (n - 1))
+    t0 = time.perf_counter()
+    system.validate()
+    assert time.perf_counter() - t0 < 2.0
+
+
+def test_validation_is_linear_in_the_segments():
+    paper = gr.presets.paper()
+    long = dataclasses.replace(paper.shafts[0], segment_lengths=(0.3 / 5000,) * 5000, outer_diameters=(0.02,) * 5000,
+                               inner_diameters=(0.0,) * 5000)  # fmt: skip
+    system = dataclasses.replace(paper, shafts=(long,), gears=(), meshes=(), bows=(),
+                                 bearings=(gr.Bearing(2, 1e8, 1e8), gr.Bearing(5000, 1e8, 1e8)),
+                                 drive=gr.Drive(1, 100.0))  # fmt: skip
+    t0 = time.perf_counter()
+    system.validate()
+    assert time.perf_counter() - t0 < 2.0  # was quadratic: 28 s for 2000 segments
 
 
 # ------------------------------------------------------------------ 4. tracebacks

@@ -265,11 +265,16 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
             raise ConfigError(f"{p}.outer_diameter", f"one diameter per segment ({n}) is expected")
         # Name the fields as the configuration file writes them: one value for a uniform shaft,
         # a list (indexed) otherwise.
+        # (each uniformity found once per shaft: linear in the number of segments)
+        uniform = {name: all(v == values[0] for v in values) for name, values in
+                   (("length", s.segment_lengths), ("outer_diameter", s.outer_diameters),
+                    ("inner_diameter", s.inner_diameters))}  # fmt: skip
+
         def key(name, values, j):
-            return f"{p}.{name}" if all(v == values[0] for v in values) else f"{p}.{name}[{j}]"
+            return f"{p}.{name}" if uniform[name] else f"{p}.{name}[{j}]"
 
         for j, (l, d, di) in enumerate(zip(s.segment_lengths, s.outer_diameters, s.inner_diameters)):
-            lkey = f"{p}.length" if all(v == l for v in s.segment_lengths) else f"{p}.segment_lengths[{j}]"
+            lkey = f"{p}.length" if uniform["length"] else f"{p}.segment_lengths[{j}]"
             _positive(l, lkey, "a positive length in m")
             _positive(d, key("outer_diameter", s.outer_diameters, j), "a positive diameter in m")
             _positive(di, key("inner_diameter", s.inner_diameters, j), "a diameter >= 0 in m", allow_zero=True)
