@@ -10,6 +10,7 @@ when a simulation fails (:class:`~gearrotor.SimulationError`) or a file cannot b
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from dataclasses import replace
@@ -18,11 +19,14 @@ from pathlib import Path
 import click
 
 from . import __version__
-from .errors import ConfigError, SimulationError
+from ._cli_guard import Terminated, load_result, one_line, run_limits, show_warnings, strict_plausibility
+from ._cli_guard import terminate_as_interrupt
+from .errors import ConfigError, GearRotorError, SimulationError
 from .model.elements import KINEMATICS
 from .model.presets import PAPER_CASES, PRESETS
 from .simulation import SimulationOptions
 from .studies.paper import PAPER_SAMPLE_DT
+from ._cli_util import _load_config, _out_option, _read, _ready_out
 
 _DEFAULT = SimulationOptions()
 
@@ -53,12 +57,22 @@ class _Group(click.Group):
         except OSError as exc:
             where = f"{exc.filename}: " if exc.filename else ""
             raise _Failure(f"{where}{exc.strerror or exc}", 1) from None
+        except GearRotorError as exc:  # e.g. a Dask cluster without workers
+            raise _Failure(str(exc), 1) from None
+        except (click.ClickException, click.exceptions.Exit, click.Abort):
+            raise
+        except Exception as exc:  # noqa: BLE001 - the last resort: one line, not a traceback
+            handled = one_line(exc)
+            if handled is None:
+                raise
+            raise _Failure(*handled) from None
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         try:
-            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+            with terminate_as_interrupt(), show_warnings():
+                rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         except click.exceptions.NoArgsIsHelpError as exc:
             exc.show()
             sys.exit(exc.exit_code)
@@ -69,7 +83,11 @@ class _Group(click.Group):
                 message += f" (see '{ctx.command_path} --help')"
             click.echo(f"error: {message}", err=True)
             sys.exit(exc.exit_code)
-        except click.Abort:
+        except click.Abort as exc:
+            if isinstance(exc.__cause__, Terminated):
+                click.echo("error: terminated (SIGTERM): the unfinished run wrote nothing; earlier results are kept",
+                           err=True)  # fmt: skip
+                sys.exit(143)
             click.echo("error: interrupted", err=True)
             sys.exit(130)
         sys.exit(rv if isinstance(rv, int) else 0)
@@ -119,48 +137,26 @@ def _kinematics_option(f):
                         help=_KINEMATICS_HELP)(f)  # fmt: skip
 
 
+def _limit_options(f):
+    """--force and --max-time: the estimate's limit on the wall time of a run (gearrotor.estimate)."""
+    f = click.option("--force", is_flag=True, help="Run even if the estimated wall time is above --max-time.")(f)
+    return click.option("--max-time", "max_time", type=TIME, default=None,
+                        help="Refuse a run estimated to take longer (s, or with a unit, e.g. '2 h'; default 4 h, or "
+                             "$GEARROTOR_MAX_RUN_TIME).")(f)  # fmt: skip
+
+
+def _strict_option(f):
+    return click.option("--strict", is_flag=True,
+                        help="Refuse implausible values (a backlash of metres, a stiffness in N/mm, a mass in g, ...) "
+                             "instead of warning.")(f)  # fmt: skip
+
+
 def _progress_option(f):
     return click.option("--no-progress", "no_progress", is_flag=True, help="Do not show progress bars.")(f)
 
 
-def _out_option(help_text: str):
-    return click.option("--out", "-o", "out", required=True, type=click.Path(file_okay=False, path_type=Path),
-                        metavar="DIR", help=help_text)  # fmt: skip
-
-
-def _ready_out(out: Path) -> Path:
-    """Create the output folder (before anything runs), so that an unwritable place fails at once."""
-    out.mkdir(parents=True, exist_ok=True)
-    return out
-
-
-def _read(loader, path: Path):
-    """``loader(path)``, with the file's name in front of any field it names."""
-    try:
-        return loader(path)
-    except ConfigError as exc:
-        if exc.field == str(path):
-            raise
-        raise ConfigError(f"{path}: {exc.field}", exc.message) from None
-
-
-def _load_config(path: Path):
-    from .config import load
-
-    return _read(load, path)
-
-
 def _load_result(path: Path):
-    from .results import Result
-
-    if not path.is_file():
-        raise ConfigError(str(path), "no such result file")
-    try:
-        result = Result.load(path)
-        summary = result.summary()
-    except (OSError, ValueError, KeyError) as exc:
-        raise ConfigError(str(path), f"not a gearrotor result file ({exc})") from None
-    return result, summary
+    return load_result(path)
 
 
 def _describe(result, path: Path | None = None) -> str:
@@ -190,7 +186,8 @@ def main():
 @click.option("--case", "cases", multiple=True, type=click.Choice(list(PAPER_CASES)),
               help="Run only this case (repeatable; default all five). A figure needs all its cases.")  # fmt: skip
 @_progress_option
-def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
+@_limit_options
+def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress, force, max_time):
     """Run the paper's five bow cases and write their results, summary.csv and figures.
 
     Writes <case>.nc for healthy, pinion-0.01mm, pinion-0.03mm, pinion-0.05mm and
@@ -203,6 +200,9 @@ def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
     from .studies.tables import format_table
 
     matplotlib.use("Agg")
+    run_limits(force, max_time)
+    _estimate_paper(kinematics, SimulationOptions(transient=transient, duration=duration, sample_dt=sample_dt),
+                    len(cases) or len(PAPER_CASES), force)  # fmt: skip
 
     def done(case, result, seconds):
         click.echo(f"{case}: done in {seconds:.1f} s", err=True)
@@ -217,17 +217,56 @@ def paper(out, kinematics, duration, transient, sample_dt, cases, no_progress):
     click.echo(f"wrote {out}/ in {wall:.1f} s wall time")
 
 
+def _estimate_paper(kinematics: str, options: SimulationOptions, n_cases: int, force: bool) -> None:
+    """Print the estimate of the paper study and refuse it above the time limit (before any case runs)."""
+    from .estimate import check
+    from .model.presets import paper as paper_preset
+    from .simulation import Simulation
+
+    sim = Simulation(paper_preset(kinematics=kinematics), options)
+    est = check(sim, store="result.nc", force=True, echo=_echo_estimate("per case "))
+    _total_limit(est.wall_s * n_cases, n_cases, force)
+
+
+def _echo_estimate(head: str = ""):
+    """Print an estimate (one line on stderr) if the run is long enough for it to matter."""
+    from .estimate import ECHO_ABOVE
+
+    def echo(est):
+        if not est.wall_s < ECHO_ABOVE:
+            click.echo(f"{head}{est}", err=True)
+
+    return echo
+
+
+def _total_limit(total_s: float, n_cases: int, force: bool) -> None:
+    from .estimate import ECHO_ABOVE, _seconds, max_run_time
+
+    limit = max_run_time()
+    if not total_s < ECHO_ABOVE:
+        click.echo(f"estimate: {n_cases} case(s), about {_seconds(total_s)} in all", err=True)
+    if not total_s <= limit and not force:
+        raise ConfigError("simulation.duration", f"the study is estimated at {_seconds(total_s)}, above the limit of "
+                                                 f"{_seconds(limit)}: expected shorter runs, --force, or a higher "
+                                                 "--max-time")  # fmt: skip
+
+
 @main.command()
 @click.argument("config_file", metavar="CONFIG.toml", type=click.Path(path_type=Path))
 @_out_option("Folder for result.nc (created if missing; an existing result.nc is replaced only on success).")
 @_time_options(note=" Default: the configuration's.")
 @_progress_option
-def simulate(config_file, out, duration, transient, sample_dt, no_progress):
+@_strict_option
+@_limit_options
+def simulate(config_file, out, duration, transient, sample_dt, no_progress, strict, force, max_time):
     """Simulate the system of CONFIG.toml and write DIR/result.nc.
 
     CONFIG.toml is a configuration as written by 'gearrotor config'. The options override its
     [simulation] table. The samples are streamed to the file as they are computed, so memory
-    does not grow with the duration. Prints the summary metrics (lengths in µm).
+    does not grow with the duration. Prints the run's estimate first (steps, memory, wall
+    time; a run above --max-time is refused without --force) and the summary metrics (lengths
+    in µm). A run whose mean speed left the nominal one (e.g. unbalanced torques) ends with an
+    error (exit code 1), its result kept with the warning in its attributes.
     """
     from .simulation import simulate as run
     from .studies.tables import format_summary
@@ -236,16 +275,21 @@ def simulate(config_file, out, duration, transient, sample_dt, no_progress):
     times = {"duration": duration, "transient": transient, "sample_dt": sample_dt}
     overrides = {k: v for k, v in times.items() if v is not None}
     options = replace(options, **overrides)  # validated here, before anything runs
+    strict_plausibility(system, strict)
+    run_limits(force, max_time)
     _ready_out(out)
     t0 = time.perf_counter()
     path = out / "result.nc"
     # streamed to a temporary file and renamed at the end: flat memory for long records, and
     # an interrupted run never replaces an earlier result.nc
-    result = run(system, options, progress=not no_progress, store=path)
+    result = run(system, options, progress=not no_progress, store=path, echo=_echo_estimate())
     wall = time.perf_counter() - t0
     click.echo(_describe(result, path))
     click.echo(format_summary(result.summary()))
     click.echo(f"wrote {path} in {wall:.1f} s wall time")
+    drift = result.ds.attrs.get("speed_drift_warning", "")
+    if drift:
+        raise SimulationError(f"{path}: {drift} (the result was written, with this warning in its attributes)")
 
 
 @main.command(short_help="Print a preset as commented TOML.")
@@ -306,173 +350,6 @@ def bench(quick, json_file):
         click.echo(f"wrote {json_file}")
 
 
-# ---------------------------------------------------------------------- analyses (modes, campbell)
-class _Speeds(click.ParamType):
-    """Input speeds: ``START:STOP:COUNT`` or a comma list, each in rad/s or with a unit; a unit
-    written once at the end applies to every plain number (``"500:6000:56 rpm"``)."""
-
-    name = "SPEEDS"
-
-    def convert(self, value, param, ctx):
-        import numpy as np
-
-        from .units import to_si
-
-        if not isinstance(value, str):
-            return value
-        text = value.strip()
-        head, _, tail = text.rpartition(" ")
-        unit = ""
-        if head and not _is_number(tail) and all(_is_number(p) for p in head.replace(":", ",").split(",")):
-            text, unit = head, tail
-
-        def speed(token: str) -> float:
-            token = token.strip()
-            if _is_number(token):
-                if not unit:
-                    return float(token)
-                token = f"{token} {unit}"
-            try:
-                return to_si(token, "speed", "--speeds")
-            except ConfigError as exc:
-                self.fail(exc.message, param, ctx)
-
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) != 3 or not parts[2].strip().isdigit() or int(parts[2]) < 2:
-                self.fail(f"expected START:STOP:COUNT with an integer COUNT >= 2, got {value!r}", param, ctx)
-            return np.linspace(speed(parts[0]), speed(parts[1]), int(parts[2]))
-        return np.array([speed(p) for p in text.split(",")])
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
-def _analysis_system(source: str, kinematics: str | None):
-    """The system of a preset name or of a TOML configuration file."""
-    from .model.presets import preset
-
-    path = Path(source)
-    if source in PRESETS and not path.exists():
-        return preset(source, **({"kinematics": kinematics} if kinematics else {})).validate()
-    if kinematics is not None:
-        raise ConfigError("--kinematics", "applies to a preset only; a configuration file sets mesh.kinematics itself")
-    if not path.is_file():
-        known = ", ".join(sorted(PRESETS))
-        raise ConfigError(source, f"no such configuration file, and not a preset (presets: {known})")
-    system, _ = _load_config(path)
-    return system
-
-
-def _save_axes_figure(draw, path: Path, size=(8.0, 5.0), dpi: int = 120) -> Path:
-    """Draw with ``draw(ax)`` on a new figure (no pyplot) and write it as PNG atomically."""
-    from matplotlib.figure import Figure
-
-    from .plot.study import save_png
-
-    fig = Figure(figsize=size, layout="constrained")
-    draw(fig.subplots())
-    return save_png(fig, path, dpi=dpi)
-
-
-_SOURCE_HELP = "A configuration file (as written by 'gearrotor config') or a preset name (paper)."
-_ANALYSIS_KINEMATICS_HELP = "Mesh kinematics of a preset (default involute); a configuration file sets its own."
-
-
-@main.command(short_help="Modes of the linearised system: modes.csv, modes.nc, mode_shapes.png.")
-@click.argument("source", metavar="CONFIG.toml|PRESET")
-@_out_option("Folder for modes.csv, modes.nc and mode_shapes.png (created if missing).")
-@click.option("--kinematics", type=click.Choice(KINEMATICS), default=None, help=_ANALYSIS_KINEMATICS_HELP)
-@click.option("--figure-modes", "figure_modes", type=click.IntRange(1, 12), default=4, show_default=True,
-              help="Number of elastic modes drawn in mode_shapes.png (the lowest ones).")  # fmt: skip
-def modes(source, out, kinematics, figure_modes):
-    """Natural frequencies, mode shapes and strain-energy shares of the linearised healthy system.
-
-    SOURCE is a configuration file or a preset name. Writes modes.csv (one row per mode:
-    mode, frequency_hz, mesh_energy_fraction, shaft_energy_fraction, bearing_energy_fraction,
-    ...), modes.nc (shapes included) and mode_shapes.png, and prints the table.
-    """
-    from .analysis import modal_analysis
-
-    system = _analysis_system(source, kinematics)
-    _ready_out(out)
-    res = modal_analysis(system)
-    res.to_csv(out / "modes.csv")
-    res.save(out / "modes.nc")
-    elastic = [int(m) for m in res.ds["mode"].values[res.ds["rigid_body"].values == 0][:figure_modes]]
-    from .plot.study import save_png
-
-    save_png(res.plot(mode=elastic), out / "mode_shapes.png", dpi=110)
-    df = res.to_dataframe()
-    click.echo(f"modes of {system.name or source} ({res.ds.attrs['kinematics']} kinematics, linearised, healthy)")
-    click.echo(f"{'mode':>4}  {'f [Hz]':>10}  {'mesh':>7}  {'shafts':>7}  {'bearings':>8}  {'torsional KE':>12}")
-    for row in df.itertuples():
-        if row.rigid_body:
-            click.echo(f"{row.mode:>4}  {row.frequency_hz:>10.2f}  rigid-body mode")
-            continue
-        click.echo(f"{row.mode:>4}  {row.frequency_hz:>10.2f}  {row.mesh_energy_fraction:>7.1%}  "
-                   f"{row.shaft_energy_fraction:>7.1%}  {row.bearing_energy_fraction:>8.1%}  "
-                   f"{row.torsional_kinetic_fraction:>12.1%}")  # fmt: skip
-    click.echo(f"wrote {out}/modes.csv, modes.nc, mode_shapes.png")
-
-
-@main.command(short_help="Campbell diagram: frequencies against speed, orders, crossings.")
-@click.argument("source", metavar="CONFIG.toml|PRESET")
-@_out_option("Folder for campbell.csv, crossings.csv, campbell.nc and campbell.png (created if missing).")
-@click.option("--kinematics", type=click.Choice(KINEMATICS), default=None, help=_ANALYSIS_KINEMATICS_HELP)
-@click.option("--speeds", type=_Speeds(), default=None,
-              help="Input speeds: START:STOP:COUNT or a comma list, in rad/s or with a unit ('500 rpm:6000 rpm:56', "
-                   "or '500:6000:56 rpm'). Default: 100 speeds from 2 % to 300 % of the system's input "
-                   "speed.")  # fmt: skip
-@click.option("--harmonics", type=click.IntRange(0, 20), default=3, show_default=True,
-              help="Mesh-frequency harmonics drawn and intersected.")  # fmt: skip
-@click.option("--f-max", "f_max", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Top of the figure's frequency axis (Hz); default 1.1 x the highest excitation "
-                   "frequency.")  # fmt: skip
-def campbell(source, out, kinematics, speeds, harmonics, f_max):
-    """Natural frequencies against the input speed, the mesh and shaft orders, and their crossings.
-
-    SOURCE is a configuration file or a preset name. Gyroscopic terms of beam shafts are
-    included and modes are tracked across speeds by MAC. Writes campbell.csv (speed_rad_s,
-    speed_rpm, mode, frequency_hz, damping_ratio, whirl, damped_frequency_hz, log_decrement),
-    crossings.csv (excitation, order, mode, speed, frequency),
-    campbell.nc and campbell.png, and prints the crossings below the figure's top frequency.
-    """
-    import numpy as np
-
-    from .analysis import campbell_diagram
-    from .analysis.campbell import RPM
-
-    system = _analysis_system(source, kinematics)
-    if speeds is None:
-        speeds = np.linspace(0.02, 3.0, 100) * system.drive.input_speed
-    try:
-        res = campbell_diagram(system, speeds, mesh_harmonics=harmonics)  # checks the speeds before writing
-    except ConfigError as exc:
-        if exc.field != "speeds":
-            raise
-        raise ConfigError("--speeds", exc.message) from None
-    _ready_out(out)
-    res.to_csv(out / "campbell.csv")
-    res.crossings_to_csv(out / "crossings.csv")
-    res.save(out / "campbell.nc")
-    _save_axes_figure(lambda ax: res.plot(ax=ax, f_max=f_max), out / "campbell.png")
-    top = f_max or 1.1 * float(np.max(res.ds["excitation_order"].values) * res.speeds[-1] / (2 * np.pi))
-    cross = res.crossings
-    cross = cross[cross.frequency_hz <= top]
-    click.echo(f"Campbell diagram of {system.name or source}: {len(res.speeds)} speeds, "
-               f"{res.speeds[0] * RPM:.5g}..{res.speeds[-1] * RPM:.5g} rpm; crossings up to {top:.5g} Hz:")  # fmt: skip
-    click.echo(f"{'excitation':<24} {'mode':>4}  {'speed [rpm]':>11}  {'f [Hz]':>9}")
-    for row in cross.itertuples():
-        click.echo(f"{row.excitation:<24} {row.mode:>4}  {row.speed_rpm:>11.1f}  {row.frequency_hz:>9.1f}")
-    click.echo(f"wrote {out}/campbell.csv, crossings.csv, campbell.nc, campbell.png")
-
-
 # ---------------------------------------------------------------------- studies (gearrotor sweep)
 def _load_study(path: Path):
     from .studies.spec import load_study
@@ -499,8 +376,16 @@ def _study_table(df, max_rows: int = 40) -> str:
               help="Run the cases on the Dask cluster of this scheduler (e.g. tcp://host:8786) instead of local processes.")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="Local worker processes (default: all cores; 1 runs the cases in this process).")
+@click.option("--scheduler-timeout", "scheduler_timeout", type=TIME, default=None,
+              help="With --scheduler: give up connecting, or waiting on a cluster without workers, after this long "
+                   "(s; default 30 s, or $GEARROTOR_DASK_TIMEOUT).")  # fmt: skip
+@click.option("--allow-failures", "allow_failures", is_flag=True,
+              help="Exit with code 0 even if some cases failed (default: exit code 1, failures listed).")
 @_progress_option
-def sweep(study_file, out, scheduler, workers, no_progress):
+@_strict_option
+@_limit_options
+def sweep(study_file, out, scheduler, workers, scheduler_timeout, allow_failures, no_progress, strict, force,
+          max_time):  # fmt: skip
     """Run the study of STUDY.toml into DIR.
 
     STUDY.toml names a base system (a preset or a configuration file), the varied parameters
@@ -514,6 +399,14 @@ def sweep(study_file, out, scheduler, workers, no_progress):
     from .studies.spec import RESULT_FILES, run_study
 
     spec = _load_study(study_file)
+    if scheduler_timeout is not None:
+        if not scheduler_timeout > 0:
+            raise ConfigError("--scheduler-timeout", f"expected a positive time, got {scheduler_timeout!r}")
+        from .studies.backends import DASK_TIMEOUT_ENV
+
+        os.environ[DASK_TIMEOUT_ENV] = repr(float(scheduler_timeout))
+    run_limits(force, max_time)
+    _estimate_study(spec, strict, force, workers)
     _ready_out(out)
     t0 = time.perf_counter()
     result = run_study(spec, out, workers=workers, scheduler=scheduler, progress=not no_progress)
@@ -532,52 +425,43 @@ def sweep(study_file, out, scheduler, workers, no_progress):
     else:
         click.echo(_study_table(df.drop(columns=[c for c in df.columns if c.startswith("poincare")], errors="ignore")))
     click.echo(f"wrote {out}/ ({RESULT_FILES[spec.kind]}.nc, .csv, index.csv) in {wall:.1f} s wall time")
+    if failed and not allow_failures:
+        bad = df[df["status"] == "failed"]
+        from .results.metrics import METRICS
+
+        keys = [c for c in df.columns if c not in ("status", "error", "wall_s") and c.split(" [")[0] not in METRICS]
+        for _, row in bad.head(20).iterrows():
+            which = row["id"] if "id" in row else ", ".join(f"{k} = {row[k]}" for k in keys)
+            click.echo(f"failed: {which}: {row.get('error', '')}", err=True)
+        more = f" (and {len(bad) - 20} more)" if len(bad) > 20 else ""
+        raise _Failure(f"{failed} of {len(df)} case(s) failed{more}, listed above and in {out}/index.csv; rerun with "
+                       "--allow-failures to exit 0 anyway", 1)  # fmt: skip
 
 
+def _estimate_study(spec, strict: bool, force: bool, workers: int | None) -> None:
+    """The plausibility of a study's base system and, for a grid, the estimate of all its cases."""
+    from .estimate import check
+    from .simulation import Simulation
+    from .studies.spec import build, study_cases
 
-# ---------------------------------------------------------------------- mesh stiffness
-@main.command(short_help="Mesh stiffness over one mesh cycle: stiffness_<mesh>.csv and .png.")
-@click.argument("source", metavar="CONFIG.toml|PRESET")
-@_out_option("Folder for stiffness_<mesh>.csv and stiffness_<mesh>.png (created if missing).")
-@click.option("--model", "model_name", type=click.Choice(["iso6336", "potential-energy"]), default=None,
-              help="Use this stiffness model, with its defaults, for every mesh instead of the configured one.")
-@click.option("--points", type=click.IntRange(16, 100000), default=512, show_default=True,
-              help="Samples over the mesh cycle.")  # fmt: skip
-def stiffness(source, out, model_name, points):
-    """The mesh stiffness k(s) of every mesh of SOURCE over one mesh cycle.
+    system, options = build(spec.base)
+    strict_plausibility(system, strict)
+    if spec.kind != "grid":
+        return
+    n_cases = len(study_cases(spec))
+    est = check(Simulation(system, options), store="case.nc", force=True,
+                echo=_echo_estimate("base case "))  # fmt: skip
+    _total_limit(est.wall_s * n_cases / max(1, workers or os.cpu_count() or 1), n_cases, force)
 
-    SOURCE is a configuration file or a preset name. For each mesh, writes
-    stiffness_<mesh>.csv with the columns s (mesh position, -), k_single_pair and
-    k_second_pair (N/m, the pair that entered at s = 0 and the leading pair, for the models
-    that resolve the pairs) and k_mesh (N/m), and the figure stiffness_<mesh>.png; prints
-    the range and the mean.
-    """
-    import re
 
-    from .mesh.stiffness import ISO6336, PotentialEnergy
-    from .plot.stiffness import stiffness_curve
+def _register_analyses() -> None:
+    from .cli_analysis import COMMANDS
 
-    system = _analysis_system(source, None)
-    if model_name is not None:
-        model = ISO6336() if model_name == "iso6336" else PotentialEnergy()
-        meshes = tuple(replace(m, k_single=None, k_double=None, stiffness=model, contact_ratio=None)
-                       for m in system.meshes)  # fmt: skip
-        system = replace(system, meshes=meshes).validate()
-    _ready_out(out)
-    for k, mesh in enumerate(system.meshes):
-        name = mesh.name or f"mesh{k + 1}"
-        stem = "stiffness_" + re.sub(r"[^A-Za-z0-9_.-]", "_", name)
-        curve = system.mesh_stiffness(mesh, points)
-        csv_path = out / f"{stem}.csv"
-        tmp = csv_path.with_name(csv_path.name + ".tmp")
-        curve.to_dataframe().to_csv(tmp, index=False, float_format="%.10g")
-        tmp.replace(csv_path)
-        _save_axes_figure(lambda ax: stiffness_curve(curve, ax=ax), out / f"{stem}.png", size=(7.0, 3.8))
-        eps = f", contact ratio {curve.contact_ratio:.4f}" if curve.contact_ratio is not None else ""
-        click.echo(f"{name}: {curve.model.name}{eps}; k = {curve.min():.4g} .. {curve.max():.4g} N/m, "
-                   f"mean {curve.mean():.4g} N/m")  # fmt: skip
-        click.echo(f"wrote {csv_path}, {out / (stem + '.png')}")
+    for command in COMMANDS:
+        main.add_command(command)
 
+
+_register_analyses()
 
 if __name__ == "__main__":  # pragma: no cover
     main()
