@@ -21,6 +21,7 @@ from .results.dataset import N_MESH_RECORDED
 from .options import SimulationOptions
 from .solvers.base import default_time_step, substeps
 from .dynamics.kernel import work_arrays
+from .dynamics.layout import NF_E, NF_RHO
 
 
 #: Equilibria and largest rates of recently simulated healthy systems (the cases of a study
@@ -148,7 +149,7 @@ class Simulation:
         nd, nm, nb = asm.n_dof, asm.mesh_i.shape[0], asm.brg_i.shape[0]
         y = (self.initial_state() if y0 is None else np.array(y0, dtype=float)).copy()
         W, f, mo = work_arrays(asm.n_nodes, nd, nm)
-        limit = 0.1 * min(min(s.outer_diameters) for s in self.system.shafts)
+        limit = self.divergence_limit
         method = opt.solver.method
         dt = self.dt if method == "rk4" else None
         nsub = substeps(dt, opt.sample_dt) if dt else 0
@@ -210,8 +211,24 @@ class Simulation:
             return RunOutput(time, None, None, None, None, y.copy(), dt, st)
         return RunOutput(time, out_q, out_qd if opt.with_velocity else None, out_mesh[:, :nm], out_brg, y.copy(), dt, st)
 
+    @property
+    def divergence_limit(self) -> float:
+        """Displacement (m) beyond which a run counts as diverged.
+
+        A tenth of the thinnest shaft's diameter beyond what the response is bounded by: the
+        bow and eccentricity (the geometric centre follows a balanced bow, the mass centre an
+        unbalanced one; the start-up transient can double them) and the static deflection.
+        """
+        nf = self.assembly.node_f
+        offsets = float(np.max(np.abs(nf[:, NF_RHO])) + np.max(nf[:, NF_E])) if nf.size else 0.0
+        q0 = self.equilibrium
+        static = float(np.max(np.abs(q0[self.assembly.dof[:, :2]]))) if q0.size else 0.0
+        d_min = min(min(s.outer_diameters) for s in self.system.shafts)
+        return 0.1 * d_min + 4.0 * (offsets + static)
+
     def _divergence_message(self, t_fail: float, dt: float | None) -> str:
-        where = f"the run diverged at t = {t_fail:.6g} s (NaN or a displacement beyond a tenth of the shaft diameter)"
+        where = (f"the run diverged at t = {t_fail:.6g} s (NaN or a displacement beyond {self.divergence_limit:.3g} m: "
+                 "a tenth of the shaft diameter beyond the bow, eccentricity and static deflection)")  # fmt: skip
         if dt is not None:
             rate = self.largest_rate
             stab = 2.78 / rate if rate > 0 else math.inf

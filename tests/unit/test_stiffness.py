@@ -254,8 +254,8 @@ def test_kernel_interpolates_the_table_and_has_no_switches():
         mo = mesh_outputs(asm, t, q, qd)[0]
         assert mo[mk.MO_K] == pytest.approx(curve(mo[mk.MO_S]), rel=1e-12)
     P = asm.params()
-    assert mk.next_switch(P.mesh_f[0], P.mesh_i[0], 0.0, q, qd, P.node_f, P.dof) == math.inf
-    assert mk.mode_ahead(P.mesh_f[0], P.mesh_i[0], 0.0, q, qd, P.node_f, P.dof, 1e-6) == mk.MODE_AUTO
+    assert mk.next_switch(P.rows.mesh_f[0], P.rows.mesh_i[0], 0.0, q, qd, P.node_f, P.dof) == math.inf
+    assert mk.mode_ahead(P.rows.mesh_f[0], P.rows.mesh_i[0], 0.0, q, qd, P.node_f, P.dof, 1e-6) == mk.MODE_AUTO
     paper = assemble(gr.presets.paper())
     assert paper.mesh_f[0, mk.MF_NTAB] == 0.0
     assert mk.next_switch(paper.mesh_f[0], paper.mesh_i[0], 0.0, q, qd, paper.node_f, paper.dof) < math.inf

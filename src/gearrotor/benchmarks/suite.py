@@ -7,6 +7,8 @@ noisy shared machine changes both sides alike. The JSON written by ``--json`` ho
   transient at the default sampling: ``wall_s``, ``mesh_periods_per_s`` (simulated mesh
   periods, transient included, per wall second), ``rms_rel_error`` and ``p2p_rel_error`` of
   the DTE against a converged run (step halved until the RMS changes by < 0.01 %);
+- ``single_case_fe``: preset ``paper-fe`` (beam shafts, 100 DOF), the same bow, 0.05 s after a
+  0.05 s transient: ``wall_s``, ``mesh_periods_per_s``, ``dt_s`` (its automatic step);
 - ``baseline``: the plain NumPy/SciPy implementation (:mod:`.baseline`, DOP853) timed on a
   shorter span from the same state: ``mesh_periods_per_s``; ``ratio`` = single / baseline;
 - ``sweep``: 32 cases (4 bow sizes 0-0.05 mm x 4 phases x 2 speeds, 0.2 s each) on all
@@ -47,6 +49,8 @@ SPANS = {
     False: {"single": (1.0, 0.2), "baseline": 0.05, "sweep": (0.1, 0.1), "long": 10.0, "startup": 0.01},
     True: {"single": (0.05, 0.05), "baseline": 0.004, "sweep": (0.01, 0.01), "long": 0.2, "startup": 0.002},
 }
+#: (steady duration, transient) of the beam-shaft single case (s); full and quick.
+SPANS_FE = {False: (0.05, 0.05), True: (0.005, 0.005)}
 
 
 def _system(bow: float = BOW, phase: float = 0.0, speed_rpm: float = 2000.0):
@@ -99,6 +103,22 @@ def single_case(quick: bool = False) -> dict:
         "rms_rel_error": abs(s["dte_rms"] / prev["dte_rms"] - 1),
         "p2p_rel_error": abs(s["dte_p2p"] / prev["dte_p2p"] - 1),
     }
+
+
+def single_case_fe(quick: bool = False) -> dict:
+    """Wall time and throughput of the single case on beam shafts (preset ``paper-fe``)."""
+    from ..model.presets import paper_fe
+
+    duration, transient = SPANS_FE[quick]
+    system = paper_fe(bow={"pinion_shaft": BOW})
+    opts = SimulationOptions(transient=transient, duration=duration)
+    simulate(system, replace(opts, transient=0.0, duration=0.001))  # load the compiled kernels
+    t0 = time.perf_counter()
+    res = simulate(system, opts)
+    wall = time.perf_counter() - t0
+    fm = _mesh_frequency(system)
+    return {"wall_s": wall, "simulated_s": transient + duration, "mesh_periods_per_s": (transient + duration) * fm / wall,
+            "dt_s": float(res.ds.attrs["dt"]), "dte_rms_m": res.summary()["dte_rms"]}  # fmt: skip
 
 
 def baseline(quick: bool = False) -> dict:
@@ -263,6 +283,8 @@ def run(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     out: dict = {"quick": quick, "machine": machine()}
     log("single case ...")
     out["single_case"] = single_case(quick)
+    log("single case, beam shafts ...")
+    out["single_case_fe"] = single_case_fe(quick)
     log("baseline (NumPy + SciPy DOP853) ...")
     out["baseline"] = baseline(quick)
     out["ratio"] = out["single_case"]["mesh_periods_per_s"] / out["baseline"]["mesh_periods_per_s"]
@@ -278,11 +300,14 @@ def run(quick: bool = False, log: Callable[[str], None] = print) -> dict:
 def report(res: dict) -> str:
     """A human-readable summary of :func:`run`'s result."""
     sc, bl, sw, mem, st = res["single_case"], res["baseline"], res["sweep"], res["memory"], res["startup"]
+    fe = res.get("single_case_fe")
     lines = [
         f"single case   {sc['wall_s']:.3f} s wall for {sc['simulated_s']:.3g} s simulated: "
         f"{sc['mesh_periods_per_s']:.0f} mesh periods/s; DTE RMS error {sc['rms_rel_error']:.2e}, "
         f"p2p error {sc['p2p_rel_error']:.2e} (dt {sc['dt_s'] * 1e6:.3g} us, "
         f"{sc['rhs_evaluations_per_mesh_period']:.0f} RHS per mesh period)",
+        *([f"beam shafts   {fe['wall_s']:.3f} s wall for {fe['simulated_s']:.3g} s simulated (paper-fe): "
+           f"{fe['mesh_periods_per_s']:.0f} mesh periods/s (dt {fe['dt_s'] * 1e6:.3g} us)"] if fe else []),
         f"baseline      {bl['mesh_periods_per_s']:.2f} mesh periods/s ({bl['rhs_evaluations_per_mesh_period']:.0f} RHS "
         f"per mesh period)",
         f"ratio         gearrotor / baseline = {res['ratio']:.0f}x",

@@ -66,6 +66,8 @@ class Assembly:
         its arrays is also an attribute (``brg_f``, ``mesh_i``, ``par_i``, ...).
     beta : dict
         The stiffness-proportional damping factor (s) of each shaft, by name (0: none).
+    node_shaft, shaft_names : (n,) int array, tuple of str
+        The shaft (index) of each node, and the shafts' names (for messages).
     """
 
     node_f: np.ndarray
@@ -83,6 +85,8 @@ class Assembly:
     seg_lat_dofs: np.ndarray
     seg_lat_k: np.ndarray
     beta: dict
+    node_shaft: np.ndarray
+    shaft_names: tuple
     packed: dict = field(repr=False)
 
     @property
@@ -142,7 +146,6 @@ class Assembly:
         a_nom = np.zeros(nd)
         a_nom[self.dof[:, 2]] = nf[:, NF_ALPHA]
         minv = pk["minv"]
-        Z = minv[:, cols].toarray() if cols.size else np.zeros((nd, 0))
         c = np.ascontiguousarray
         from ..mesh.kinematics import MODE_AUTO
 
@@ -151,7 +154,7 @@ class Assembly:
             spr_i=pk["spr_i"], spr_f=pk["spr_f"], kp=pk["kp"], kc=pk["kc"], kv=pk["kv"], cv=pk["cv"], gp=pk["gp"], gc=pk["gc"], gv=pk["gv"],
             row_node=pk["row_node"], grav=c(self.grav), acc_nom=np.ascontiguousarray(self.M0 @ a_nom),
             mp=pk["mp"], mc=pk["mc"], mv=pk["mv"], ecc=ecc,
-            zx=c(Z[:, 0::3]), zy=c(Z[:, 1::3]), zt=c(Z[:, 2::3]), mee=c(Z[cols, :]) if cols.size else np.zeros((0, 0)),
+            mee=c(minv[cols][:, cols].toarray()) if cols.size else np.zeros((0, 0)),
             rows=ForceRows(*(c(a) for a in self.rows)),
             mesh_mode=np.full(self.mesh_i.shape[0], MODE_AUTO, dtype=np.int64),
             sv=np.zeros((nd, 4)), cap=np.zeros((2 * ecc.size, 2 * ecc.size + 1)),
@@ -384,6 +387,8 @@ def _structure(system: System, node_f, attached, drive_j, held: int) -> dict:
         "seg_lat_dofs": np.concatenate([b.seg_lat_dofs for b in blocks]).reshape(-1, 8),
         "seg_lat_k": np.concatenate([b.seg_lat_k for b in blocks]).reshape(-1, 8, 8),
         "beta": {s.name: b.beta for s, b in zip(system.shafts, blocks)},
+        "node_shaft": np.repeat(np.arange(len(system.shafts)), [s.n_nodes for s in system.shafts]),
+        "shaft_names": tuple(s.name for s in system.shafts),
         "packed": _pack(blocks, G, M0, dof, tilt, -1 if held < 0 else int(dof[held, 2])),
     }  # fmt: skip
 

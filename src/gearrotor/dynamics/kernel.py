@@ -56,7 +56,7 @@ class KernelData(NamedTuple):
     pattern ``kp, kc`` with values ``kv, cv``; G as ``gp, gc, gv``), ``row_node`` the node of
     each DOF, ``grav`` the gravity load, ``acc_nom`` = M0 times the nominal accelerations;
     the inverse of the constrained M0 in CSR (``mp, mc, mv``) and, for the eccentric nodes
-    ``ecc``, its columns ``zx, zy, zt`` and the block ``mee`` at their DOF; the force elements
+    ``ecc``, the block ``mee`` of M0^-1 at their DOF; the force elements
     and global parameters ``rows`` (:class:`~gearrotor.dynamics.forces.ForceRows`); and the
     mutable per-mesh stiffness modes ``mesh_mode`` and scratch arrays ``sv``, ``cap``.
     ``mass_kind`` is an empty array whose number of dimensions selects the mass solver at
@@ -85,9 +85,6 @@ class KernelData(NamedTuple):
     mc: np.ndarray
     mv: np.ndarray
     ecc: np.ndarray
-    zx: np.ndarray
-    zy: np.ndarray
-    zt: np.ndarray
     mee: np.ndarray
     rows: ForceRows
     mesh_mode: np.ndarray

@@ -16,6 +16,7 @@ from ..errors import SimulationError
 from ..mesh.kinematics import MF_NES
 from .assembly import Assembly
 from .kernel import forces, work_arrays
+from .support import absurd_deflection, unsupported_motion
 
 
 def force_function(asm: Assembly):
@@ -83,8 +84,19 @@ def static_equilibrium(asm: Assembly, tol: float = 1e-11, max_iter: int = 30) ->
     for _ in range(max_iter):
         f = force(0.0, q, qd)
         K = jacobian(a, q, qd)
-        dq = np.linalg.solve(K[np.ix_(free, free)], -f[free])
+        try:
+            with np.errstate(all="ignore"):
+                dq = np.linalg.solve(K[np.ix_(free, free)], -f[free])
+        except np.linalg.LinAlgError:
+            dq = np.full(free.size, np.nan)
+        if not np.all(np.isfinite(dq)):
+            raise unsupported_motion(a, K, free) or SimulationError(
+                "the static equilibrium has no solution: the stiffness is singular (check the bearing stiffnesses, "
+                "the shaft material and dimensions, and the units of each)")
         q[free] += dq
+        err = absurd_deflection(a, q)
+        if err is not None:
+            raise err
         if np.max(np.abs(dq)) <= tol * max(np.max(np.abs(q)), 1e-12):
             break
     else:

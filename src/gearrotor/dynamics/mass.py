@@ -50,13 +50,13 @@ def _nodal_accelerations(t, qd, f, P, W, acc):
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _general_accelerations(f, node_f, dof, par_i, sv, ecc, acc_nom, mp, mc, mv, zx, zy, zt, mee, cap, W, acc):
+def _general_accelerations(f, node_f, dof, par_i, sv, ecc, acc_nom, mp, mc, mv, mee, cap, W, acc):
     """(M0 + eccentric couplings) qdd = f - M a_nominal + centrifugal terms, by Woodbury.
 
     M = M0 + E D E^T with, per eccentric node a, the columns e_theta and
     u = m e (-sin, cos) on (x, y) and D = [[diag(m e^2), I], [I, 0]]; then
     qdd = g - Z (D^-1 + E^T Z)^-1 E^T g with g = M0^-1 f' and Z = M0^-1 E (the constant
-    columns ``zx, zy, zt`` combined with the current angles). The held DOF is constrained
+    rows of the sparse M0^-1 at the eccentric DOF combined with the current angles). The held DOF is constrained
     in M0^-1 and left out of E.
     """
     nd = f.shape[0]
@@ -138,8 +138,10 @@ def _general_accelerations(f, node_f, dof, par_i, sv, ecc, acc_nom, mp, mc, mv, 
             wu = cap[ne + a, n2] * node_f[i, NF_M] * node_f[i, NF_E]
             cx = -wu * W[i, _SE]
             cy = wu * W[i, _CE]
-            for r in range(nd):
-                acc[r] -= wt * zt[r, a] + cx * zx[r, a] + cy * zy[r, a]
+            # Z = M0^-1 E: the columns of the symmetric M0^-1 are its (sparse) rows
+            for col, w in ((dof[i, 2], wt), (dof[i, 0], cx), (dof[i, 1], cy)):
+                for k in range(mp[col], mp[col + 1]):
+                    acc[mc[k]] -= w * mv[k]
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
@@ -148,5 +150,5 @@ def accelerations(t, qd, f, P, W, acc):
     if P.mass_kind.ndim == 1:
         _nodal_accelerations(t, qd, f, P, W, acc)
     else:
-        _general_accelerations(f, P.node_f, P.dof, P.rows.par_i, P.sv, P.ecc, P.acc_nom, P.mp, P.mc, P.mv, P.zx, P.zy,
-                               P.zt, P.mee, P.cap, W, acc)  # fmt: skip
+        _general_accelerations(f, P.node_f, P.dof, P.rows.par_i, P.sv, P.ecc, P.acc_nom, P.mp, P.mc, P.mv, P.mee,
+                               P.cap, W, acc)  # fmt: skip

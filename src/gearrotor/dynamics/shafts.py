@@ -175,7 +175,11 @@ def _modal_damping(Kl: np.ndarray, Ml: np.ndarray, ratio: float) -> np.ndarray:
     w[lam <= 1e-9 * max(float(lam.max()), 1e-300)] = 0.0
     mp = Ml @ phi
     C = mp @ np.diag(2.0 * ratio * w) @ mp.T
-    return 0.5 * (C + C.T)
+    C = 0.5 * (C + C.T)
+    # the two bending planes are uncoupled: entries between them are round-off of the
+    # degenerate mode pairs (1e-16 of the largest) and would only slow the kernel down
+    C[np.abs(C) <= 1e-12 * np.abs(C).max(initial=0.0)] = 0.0
+    return C
 
 
 def beam_block(
