@@ -49,7 +49,7 @@ def _nodal_accelerations(t, qd, f, P, W, acc):
             acc[it] = 0.0 if i == held else f[it] / J - alpha
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def _general_accelerations(f, node_f, dof, par_i, sv, ecc, acc_nom, mp, mc, mv, mee, cap, W, acc):
     """(M0 + eccentric couplings) qdd = f - M a_nominal + centrifugal terms, by Woodbury.
 
