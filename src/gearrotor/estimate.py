@@ -112,7 +112,8 @@ def _seconds(s: float) -> str:
     return f"{s / 86400:.3g} days"
 
 
-def _env_float(name: str, default: float, allow_inf: bool = False) -> float:
+def env_seconds(name: str, default: float, allow_inf: bool = False) -> float:
+    """A positive number of seconds from the environment variable ``name``, else ``default``."""
     text = os.environ.get(name, "")
     if not text:
         return default
@@ -127,13 +128,13 @@ def _env_float(name: str, default: float, allow_inf: bool = False) -> float:
 
 def step_cost() -> float:
     """The cost per step and DOF in use (s): ``$GEARROTOR_STEP_COST`` or :data:`STEP_COST`."""
-    return _env_float("GEARROTOR_STEP_COST", STEP_COST)
+    return env_seconds("GEARROTOR_STEP_COST", STEP_COST)
 
 
 def max_run_time() -> float:
     """The default time limit (s): ``$GEARROTOR_MAX_RUN_TIME`` (``inf``: none, the CLI's
     ``--force``) or :data:`MAX_RUN_TIME`."""
-    return _env_float(MAX_RUN_TIME_ENV, MAX_RUN_TIME, allow_inf=True)
+    return env_seconds(MAX_RUN_TIME_ENV, MAX_RUN_TIME, allow_inf=True)
 
 
 def check_counts(options) -> None:

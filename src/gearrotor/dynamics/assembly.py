@@ -151,7 +151,8 @@ class Assembly:
 
         return KernelData(
             node_f=c(nf), dof=c(self.dof), tilt=c(self.tilt), bow0=c(self.bow0), bowed=bowed,
-            spr_i=pk["spr_i"], spr_f=pk["spr_f"], kp=pk["kp"], kc=pk["kc"], kv=pk["kv"], cv=pk["cv"], gp=pk["gp"], gc=pk["gc"], gv=pk["gv"],
+            spr_i=pk["spr_i"], spr_f=pk["spr_f"], kp=pk["kp"], kc=pk["kc"], kv=pk["kv"], cv=pk["cv"],
+            gp=pk["gp"], gc=pk["gc"], gv=pk["gv"],
             row_node=pk["row_node"], grav=c(self.grav), acc_nom=np.ascontiguousarray(self.M0 @ a_nom),
             mp=pk["mp"], mc=pk["mc"], mv=pk["mv"], ecc=ecc,
             mee=c(minv[cols][:, cols].toarray()) if cols.size else np.zeros((0, 0)),
@@ -185,7 +186,8 @@ def _node_rows(system: System) -> tuple[np.ndarray, dict[int, list[Attachment]],
                 node_f[node, NF_M] += mass / 2
                 node_f[node, NF_J] += jp / 2
     for body in (*system.gears, *system.disks):
-        attached.setdefault(body.node - 1, []).append(Attachment(body.mass, body.polar_inertia, body.transverse_inertia))
+        rigid = Attachment(body.mass, body.polar_inertia, body.transverse_inertia)
+        attached.setdefault(body.node - 1, []).append(rigid)
         node_f[body.node - 1, NF_M] += body.mass
         node_f[body.node - 1, NF_J] += body.polar_inertia
     d = system.drive
@@ -195,7 +197,8 @@ def _node_rows(system: System) -> tuple[np.ndarray, dict[int, list[Attachment]],
     node_f[:, NF_J] += drive_j
     for i in range(n):
         if not (node_f[i, NF_M] > 0 and node_f[i, NF_J] > 0):
-            raise ConfigError(f"node {i + 1}", "has no mass or no polar inertia: give the shaft a density or add a disk")
+            raise ConfigError(f"node {i + 1}",
+                              "has no mass or no polar inertia: give the shaft a density or add a disk")  # fmt: skip
     rho, psi, e, chi = node_offsets(system)
     node_f[:, NF_RHO], node_f[:, NF_PSI], node_f[:, NF_E], node_f[:, NF_CHI] = rho, psi, e, chi
     node_f[:, NF_CPSI], node_f[:, NF_SPSI] = np.cos(psi), np.sin(psi)
@@ -333,7 +336,8 @@ def _pack(blocks, G, M0, dof, tilt, held: int) -> dict:
     mp, mc, mv = _csr_arrays(minv)
     spr_i = np.ascontiguousarray(np.concatenate([b.springs for b in blocks]).reshape(-1, 2), dtype=np.int64)
     spr_f = np.ascontiguousarray(np.concatenate([b.spring_f for b in blocks]).reshape(-1, 2), dtype=float)
-    return {"spr_i": spr_i, "spr_f": spr_f, "kp": kp, "kc": kc, "kv": kv, "cv": cv, "gp": gp, "gc": gc, "gv": gv, "row_node": row_node,
+    return {"spr_i": spr_i, "spr_f": spr_f, "kp": kp, "kc": kc, "kv": kv, "cv": cv, "gp": gp, "gc": gc, "gv": gv,
+            "row_node": row_node,
             "minv": minv, "mp": mp, "mc": mc, "mv": mv}  # fmt: skip
 
 

@@ -42,7 +42,9 @@ from ..mesh.kinematics import (
     MF_RBA, MF_RBB, MF_SIGMA, MI_NODE_A, MI_NODE_B, MODE_AUTO, MO_F, MO_NX, MO_NY, N_MO, mesh_eval, mode_ahead,
     next_switch,
 )  # fmt: skip
-from .layout import _BOW, _C, _CE, _PHID, _S, _SE, N_WORK, NF_ALPHA, NF_CCHI, NF_E, NF_M, NF_OMEGA, NF_SCHI, PF_G, PI_STATIC
+from .layout import (
+    _BOW, _C, _CE, _PHID, _S, _SE, N_WORK, NF_ALPHA, NF_CCHI, NF_E, NF_M, NF_OMEGA, NF_SCHI, PF_G, PI_STATIC,
+)  # fmt: skip
 from .mass import accelerations
 
 
@@ -97,14 +99,10 @@ class KernelData(NamedTuple):
 def support_and_mesh_forces(t, q, qd, P, f, mo):
     """Add the bearing, torque and mesh forces to ``f`` (they read x, y, theta of the nodes only)."""
     dof = P.dof
-    brg_f = P.rows.brg_f
-    brg_i = P.rows.brg_i
-    trq_f = P.rows.trq_f
-    trq_i = P.rows.trq_i
-    mesh_f = P.rows.mesh_f
-    mesh_i = P.rows.mesh_i
-    mesh_mode = P.mesh_mode
-    node_f = P.node_f
+    rows = P.rows
+    brg_f, brg_i, trq_f, trq_i = rows.brg_f, rows.brg_i, rows.trq_f, rows.trq_i
+    mesh_f, mesh_i = rows.mesh_f, rows.mesh_i
+    mesh_mode, node_f = P.mesh_mode, P.node_f
     for b in range(brg_i.shape[0]):
         i = brg_i[b]
         ix = dof[i, 0]
@@ -140,14 +138,8 @@ def forces(t, q, qd, P, W, f, mo):
     the actual speed and the cos/sin of the actual and eccentricity angles, which
     :func:`accelerations` reuses.
     """
-    node_f = P.node_f
-    dof = P.dof
-    tilt = P.tilt
-    bow0 = P.bow0
-    bowed = P.bowed
-    grav = P.grav
-    row_node = P.row_node
-    sv = P.sv
+    node_f, dof, tilt, bow0, bowed = P.node_f, P.dof, P.tilt, P.bow0, P.bowed
+    grav, row_node, sv = P.grav, P.row_node, P.sv
     n = node_f.shape[0]
     nd = f.shape[0]
     for r in range(nd):
@@ -202,21 +194,14 @@ def forces(t, q, qd, P, W, f, mo):
                 sv[iy, 0] -= by
                 sv[ix, 1] += phid * by
                 sv[iy, 1] -= phid * bx
-    spr_i = P.spr_i
-    spr_f = P.spr_f
+    spr_i, spr_f = P.spr_i, P.spr_f
     for s in range(spr_i.shape[0]):
         a = spr_i[s, 0]
         b = spr_i[s, 1]
         fs = spr_f[s, 0] * (sv[b, 0] - sv[a, 0]) + spr_f[s, 1] * (sv[b, 1] - sv[a, 1])
         sv[a, 2] += fs
         sv[b, 2] -= fs
-    kp = P.kp
-    kc = P.kc
-    kv = P.kv
-    cv = P.cv
-    gp = P.gp
-    gc = P.gc
-    gv = P.gv
+    kp, kc, kv, cv, gp, gc, gv = P.kp, P.kc, P.kv, P.cv, P.gp, P.gc, P.gv
     if kv.shape[0] > 0 or gv.shape[0] > 0:
         for r in range(nd):
             acc = sv[r, 2]

@@ -16,8 +16,8 @@ masses m, m, J on x, y, theta.
 (:func:`gearrotor.fe.shaft.assemble_shaft`) with the tilts psi_x, psi_y on every node:
 consistent translational, rotary and torsional mass; bending and torsional stiffness; the
 shaft's gyroscopic matrix; gears and disks add their mass, diametral inertia
-(``diametral_inertia``, I_p / 2 for a thin disk unless given) on the tilts, polar inertia on theta and their gyroscopic coupling
-I_p. Bending damping by ``Shaft.fe_damping``:
+(``diametral_inertia``, I_p / 2 for a thin disk unless given) on the tilts, polar inertia on
+theta and their gyroscopic coupling I_p. Bending damping by ``Shaft.fe_damping``:
 
 - ``"stiffness"``: C = beta K_bending with beta = 2 lambda / omega_1, omega_1 the lowest
   bending natural frequency of the shaft alone on its bearings with its gears and disks. Its

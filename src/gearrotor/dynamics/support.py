@@ -35,7 +35,8 @@ def absurd_deflection(asm, q: np.ndarray) -> ConfigError | None:
     si = int(asm.node_shaft[i])
     return ConfigError(f"shaft[{si}]", f"shaft {asm.shaft_names[si]!r} would deflect by {big[i, c]:.3g} m in "
                        f"{'xy'[c]} at node {i + 1} under its static load: it is held far too softly; expected "
-                       "deflections well below a millimetre (check the units of its material, dimensions and bearings)")  # fmt: skip
+                       "deflections well below a millimetre (check the units of its material, dimensions and "
+                       "bearings)")  # fmt: skip
 
 
 def unsupported_motion(asm, K: np.ndarray, free: np.ndarray) -> ConfigError | None:
@@ -68,8 +69,9 @@ def unsupported_motion(asm, K: np.ndarray, free: np.ndarray) -> ConfigError | No
     w = v * (M @ v)  # kinetic energy per DOF
     j = free[int(np.argmax(np.abs(w)))]
     si = int(asm.node_shaft[node_of[j]])
-    return ConfigError(f"shaft[{si}]", f"shaft {asm.shaft_names[si]!r} {_KIND[int(kind_of[j])]}; the static equilibrium has no solution "
-                       "(expected every shaft held by bearings and joined to the input by meshes)")  # fmt: skip
+    return ConfigError(f"shaft[{si}]", f"shaft {asm.shaft_names[si]!r} {_KIND[int(kind_of[j])]}; the static "
+                       "equilibrium has no solution (expected every shaft held by bearings and joined to the input "
+                       "by meshes)")  # fmt: skip
 
 
 __all__ = ["ABSURD_DEFLECTION", "NULL_TOLERANCE", "absurd_deflection", "unsupported_motion"]

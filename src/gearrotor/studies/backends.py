@@ -42,16 +42,9 @@ DASK_TIMEOUT_ENV = "GEARROTOR_DASK_TIMEOUT"
 
 def dask_timeout() -> float:
     """The configured Dask timeout (s): ``$GEARROTOR_DASK_TIMEOUT``, else :data:`DASK_TIMEOUT`."""
-    text = os.environ.get(DASK_TIMEOUT_ENV, "")
-    if not text:
-        return DASK_TIMEOUT
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise ConfigError(DASK_TIMEOUT_ENV, f"expected a positive number of seconds, got {text!r}")
-    return value
+    from ..estimate import env_seconds
+
+    return env_seconds(DASK_TIMEOUT_ENV, DASK_TIMEOUT)
 
 #: Message recorded for a case whose worker process died.
 WORKER_DIED = ("the worker process died while running this case (killed, out of memory, or a crash in "
