@@ -65,7 +65,7 @@ class Shaft:
         Shaft model: ``"chain"`` (the paper's 12EI/l^3 springs, 3 DOF per node, MODEL.md
         section 4) or ``"fe"`` (beam finite elements of :mod:`gearrotor.fe`, one element per
         segment, 5 DOF per node: x, y, theta and the slopes psi_x, psi_y;
-        :mod:`gearrotor.dynamics.fe_kernel`).
+        :mod:`gearrotor.dynamics.shafts`).
     beam_theory : str
         For ``fe``: ``"timoshenko"`` (shear and rotary inertia, the default), ``"rayleigh"``
         (rotary inertia, no shear), ``"shear-beam"`` (shear, no rotary inertia nor shaft
@@ -77,7 +77,7 @@ class Shaft:
         damping ratio lambda; its higher modes are overdamped and make RK4's step small),
         ``"modal"`` (ratio lambda on every free-free bending mode of the shaft) or ``"none"``.
         Torsion keeps the chain's segment dampers in all three
-        (:mod:`gearrotor.dynamics.fe_assembly`).
+        (:mod:`gearrotor.dynamics.shafts`).
     shear_coefficient : str or float
         For ``fe`` with shear: the shear coefficient kappa of the sections, ``"hutchinson"``
         (Hutchinson 2001, the default), ``"cowper"`` (Cowper 1966, ROSS's default) or a

@@ -71,7 +71,7 @@ def paper_fe(kinematics: str = "involute", bow: dict[str, float] | None = None,
     section 12, B6); shaft damping ratio lambda = 0.025 on every bending mode of each shaft
     (``"modal"``): stiffness-proportional damping tuned to the first mode would overdamp the
     100 kHz element modes and force a 0.2 us RK4 step for no physical gain
-    (:mod:`gearrotor.dynamics.fe_assembly`).
+    (:mod:`gearrotor.dynamics.shafts`).
 
     Parameters
     ----------
