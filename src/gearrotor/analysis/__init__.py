@@ -7,8 +7,9 @@
   frequency, damping ratio, logarithmic decrement, forward/backward whirl;
 - :func:`campbell_diagram` (:mod:`.campbell`): frequencies against speed (gyroscopics included,
   modes tracked by MAC), damping and whirl, excitation orders and their crossings;
-- :mod:`.signals`: amplitude and order spectra, spectrogram, orbit, phase portrait, Poincaré
-  section and vibration indicators of a :class:`~gearrotor.results.Result`.
+- :mod:`.signals`: amplitude and order spectra, spectrogram (:mod:`.spectra`), orbit, phase
+  portrait, Poincaré section (:mod:`.trajectories`) and vibration indicators of a
+  :class:`~gearrotor.results.Result`.
 
 :func:`load` reads any of them back from netCDF.
 """

@@ -9,9 +9,10 @@ node's direction of rotation, sigma_i phi_i with sigma_i = sign(omega_i), so tha
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
+import xarray as xr
 
 from ..errors import ConfigError
 from ..results.metrics import mean_speed
@@ -176,5 +177,25 @@ def sine_amplitudes(t: np.ndarray, x: np.ndarray, freqs) -> np.ndarray:
     return np.hypot(coef[1 : 1 + n], coef[1 + n :])
 
 
+def signal_attrs(result: "Result", **extra) -> dict:
+    """Attributes of a signal analysis of ``result``: its source and version, and ``extra``
+    (those not None)."""
+    src = result.ds.attrs
+    attrs = {"source": src.get("title", ""), "gearrotor_version": src.get("gearrotor_version", "")}
+    attrs.update({k: v for k, v in extra.items() if v is not None})
+    return attrs
+
+
+def time_dataset(result: "Result", data: dict, t: np.ndarray, **attrs) -> xr.Dataset:
+    """A dataset of ``data`` along the time axis ``t`` (s), with :func:`signal_attrs` of ``result``."""
+    return xr.Dataset(data, coords={"time": ("time", t, {"units": "s"})}, attrs=signal_attrs(result, **attrs))
+
+
+def markers(names: Sequence[str], values: Sequence[float]) -> dict:
+    """Data variables ``marker_value`` and ``marker_label`` (dim ``marker``) of a spectrum."""
+    return {"marker_value": (("marker",), np.asarray(values, dtype=float)),
+            "marker_label": (("marker",), np.asarray(list(names), dtype=object))}  # fmt: skip
+
+
 __all__ = ["series", "gear_nodes", "shaft_angle", "frequencies", "interpolate", "times_at_angles", "rate",
-           "sine_amplitudes"]  # fmt: skip
+           "sine_amplitudes", "signal_attrs", "time_dataset", "markers"]  # fmt: skip
