@@ -14,26 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError
-from ..model.elements import (
-    BOW_FORMULATIONS,
-    BOW_SHAPES,
-    DRIVE_LAWS,
-    KINEMATICS,
-    Bearing,
-    Bow,
-    Disk,
-    Drive,
-    Eccentricity,
-    Gear,
-    BEAM_THEORIES,
-    FE_DAMPING,
-    SHAFT_MODELS,
-    TORSION_MASSES,
-    SHEAR_COEFFICIENTS,
-    Material,
-    Mesh,
-    Shaft,
-)
+from ..model import elements as el
+from ..model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Material, Mesh, Shaft
 from ..mesh.stiffness import ISO6336, ISO_WAVES, STIFFNESS_MODELS, Fourier, PotentialEnergy, Table
 from ..model.system import System
 from ..options import SimulationOptions
@@ -162,11 +144,11 @@ def _shaft(t: _Table) -> Shaft:
     di = t.quantities("inner_diameter", "length", ns, 0.0)
     lam = t.quantity("damping_coefficient", "dimensionless", 0.025)
     mat = _material(_Table(t.raw("material", {}), t.field("material")))
-    model = t.string("model", "chain", SHAFT_MODELS)
-    theory = t.string("beam_theory", "timoshenko", BEAM_THEORIES)
-    fe_damping = t.string("fe_damping", "stiffness", FE_DAMPING)
+    model = t.string("model", "chain", el.SHAFT_MODELS)
+    theory = t.string("beam_theory", "timoshenko", el.BEAM_THEORIES)
+    fe_damping = t.string("fe_damping", "stiffness", el.FE_DAMPING)
     kappa = _shear_coefficient(t)
-    torsion_mass = t.string("torsion_mass", "consistent", TORSION_MASSES)
+    torsion_mass = t.string("torsion_mass", "consistent", el.TORSION_MASSES)
     t.finish()
     return Shaft(name, lengths, d, di, mat, lam, model=model, beam_theory=theory, fe_damping=fe_damping,
                  shear_coefficient=kappa, torsion_mass=torsion_mass)  # fmt: skip
@@ -186,9 +168,9 @@ def _shear_coefficient(t: _Table) -> str | float:
     """``shear_coefficient``: "hutchinson" (default), "cowper" or a number kappa > 0."""
     v = t.raw("shear_coefficient", "hutchinson")
     if isinstance(v, str):
-        if v not in SHEAR_COEFFICIENTS:
+        if v not in el.SHEAR_COEFFICIENTS:
             raise ConfigError(t.field("shear_coefficient"),
-                              f"unknown value {v!r}; expected one of {list(SHEAR_COEFFICIENTS)} or a number > 0")  # fmt: skip
+                              f"unknown value {v!r}; expected one of {list(el.SHEAR_COEFFICIENTS)} or a number > 0")  # fmt: skip
         return v
     k = to_si(v, "dimensionless", t.field("shear_coefficient"))
     if not (math.isfinite(k) and k > 0):
@@ -321,7 +303,7 @@ def _mesh(t: _Table, k: int) -> Mesh:
         k_double=k_double,
         damping_ratio=t.quantity("damping_ratio", "dimensionless", 0.07),
         backlash=t.quantity("backlash", "length"),
-        kinematics=t.string("kinematics", "involute", choices=KINEMATICS),
+        kinematics=t.string("kinematics", "involute", choices=el.KINEMATICS),
         contact_ratio=eps_v,
         gamma0=t.quantity("gamma0", "angle", 0.0),
         mesh_phase=t.quantity("mesh_phase", "dimensionless", 0.0),
@@ -358,7 +340,7 @@ def _static_te(t: _Table) -> tuple[tuple[float, float], ...]:
 
 
 def _bow(t: _Table) -> Bow:
-    shape = t.string("shape", "single-bend", choices=BOW_SHAPES)
+    shape = t.string("shape", "single-bend", choices=el.BOW_SHAPES)
     values = t.raw("values", [])
     phases = t.raw("phases", [])
     for key, v, what in (("values", values, "lengths in m"), ("phases", phases, "angles in rad")):
@@ -372,7 +354,7 @@ def _bow(t: _Table) -> Bow:
         node=t.integer("node", None),
         values=tuple(to_si(v, "length", f"{t.field('values')}[{i}]") for i, v in enumerate(values)),
         phases=tuple(to_si(v, "angle", f"{t.field('phases')}[{i}]") for i, v in enumerate(phases)),
-        formulation=t.string("formulation", "balanced", choices=BOW_FORMULATIONS),
+        formulation=t.string("formulation", "balanced", choices=el.BOW_FORMULATIONS),
     )
     t.finish()
     return b
@@ -386,7 +368,7 @@ def _eccentricity(t: _Table) -> Eccentricity:
 
 def _drive(t: _Table) -> Drive:
     d = Drive(
-        law=t.string("law", "torque", choices=DRIVE_LAWS),
+        law=t.string("law", "torque", choices=el.DRIVE_LAWS),
         input_node=t.integer("input_node"),
         input_speed=t.quantity("input_speed", "speed"),
         input_torque=t.quantity("input_torque", "torque", 0.0),

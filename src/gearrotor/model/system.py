@@ -21,23 +21,8 @@ from ..mesh.stiffness import TABLE_POINTS, PairGeometry, StiffnessCurve
 from .checks import check_consistency, check_modules, check_options
 from .checks import validate_stiffness as _validate_stiffness
 from .checks import validate_stiffness_curve as _validate_stiffness_curve
-from .elements import (
-    BOW_FORMULATIONS,
-    BOW_SHAPES,
-    DRIVE_LAWS,
-    KINEMATICS,
-    Bearing,
-    Bow,
-    Disk,
-    Drive,
-    Eccentricity,
-    Gear,
-    Mesh,
-    BEAM_THEORIES,
-    FE_DAMPING,
-    SHAFT_MODELS,
-    Shaft,
-)
+from . import elements as el
+from .elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Mesh, Shaft
 
 
 @dataclass(frozen=True)
@@ -292,7 +277,8 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         _positive(mat.shear_modulus, f"{p}.material.shear_modulus", "a positive modulus in Pa")
         _positive(mat.density, f"{p}.material.density", "a density >= 0 in kg/m^3", allow_zero=True)
         _positive(s.damping_coefficient, f"{p}.damping_coefficient", "a number >= 0", allow_zero=True)
-        for fname, choices in (("model", SHAFT_MODELS), ("beam_theory", BEAM_THEORIES), ("fe_damping", FE_DAMPING)):
+        tables = (("model", el.SHAFT_MODELS), ("beam_theory", el.BEAM_THEORIES), ("fe_damping", el.FE_DAMPING))
+        for fname, choices in tables:
             v = getattr(s, fname)
             if v not in choices:
                 raise ConfigError(f"{p}.{fname}", f"unknown value {v!r}; expected one of {list(choices)}")
@@ -337,8 +323,8 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
     check_node(d.input_node, "drive.input_node")
     if d.output_node is not None:
         check_node(d.output_node, "drive.output_node")
-    if d.law not in DRIVE_LAWS:
-        raise ConfigError("drive.law", f"unknown drive law {d.law!r}; expected one of {DRIVE_LAWS}")
+    if d.law not in el.DRIVE_LAWS:
+        raise ConfigError("drive.law", f"unknown drive law {d.law!r}; expected one of {el.DRIVE_LAWS}")
     if not math.isfinite(d.input_speed) or d.input_speed <= 0:
         raise ConfigError("drive.input_speed", f"must be a positive speed (rad/s, counter-clockwise), got {d.input_speed!r}")
     _positive(d.input_torque, "drive.input_torque", "a torque >= 0 in N m", allow_zero=True)
@@ -395,8 +381,9 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         _finite(m.mesh_phase, f"{p}.mesh_phase", "a fraction of a mesh cycle")
         if m.contact_ratio is not None:
             _finite(m.contact_ratio, f"{p}.contact_ratio", "a number in (1, 2) or None (from the geometry)")
-        if m.kinematics not in KINEMATICS:
-            raise ConfigError(f"{p}.kinematics", f"unknown kinematics {m.kinematics!r}; expected one of {KINEMATICS}")
+        if m.kinematics not in el.KINEMATICS:
+            raise ConfigError(f"{p}.kinematics",
+                              f"unknown kinematics {m.kinematics!r}; expected one of {el.KINEMATICS}")  # fmt: skip
     seen_shafts = set()
     for i, m in enumerate(sys.meshes):
         pair = frozenset((sys.shaft_of_node(sys.gear(m.gear_a).node), sys.shaft_of_node(sys.gear(m.gear_b).node)))
@@ -422,10 +409,11 @@ def _validate(sys: System) -> None:  # noqa: C901 - a flat list of checks reads 
         p = f"bow[{i}]"
         if bw.shaft not in names:
             raise ConfigError(f"{p}.shaft", f"no shaft named {bw.shaft!r}; shafts: {names}")
-        if bw.shape not in BOW_SHAPES:
-            raise ConfigError(f"{p}.shape", f"unknown shape {bw.shape!r}; expected one of {BOW_SHAPES}")
-        if bw.formulation not in BOW_FORMULATIONS:
-            raise ConfigError(f"{p}.formulation", f"unknown formulation {bw.formulation!r}; expected one of {BOW_FORMULATIONS}")
+        if bw.shape not in el.BOW_SHAPES:
+            raise ConfigError(f"{p}.shape", f"unknown shape {bw.shape!r}; expected one of {el.BOW_SHAPES}")
+        if bw.formulation not in el.BOW_FORMULATIONS:
+            raise ConfigError(f"{p}.formulation",
+                              f"unknown formulation {bw.formulation!r}; expected one of {el.BOW_FORMULATIONS}")  # fmt: skip
         _positive(bw.magnitude, f"{p}.magnitude", "a bow radius >= 0 in m", allow_zero=True)
         _finite(bw.phase, f"{p}.phase", "an angle in rad")
         for j, v in enumerate(bw.values):
