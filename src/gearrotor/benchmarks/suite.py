@@ -281,19 +281,15 @@ def machine() -> dict:
 def run(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     """Run every benchmark; return the JSON-ready dictionary."""
     out: dict = {"quick": quick, "machine": machine()}
-    log("single case ...")
-    out["single_case"] = single_case(quick)
-    log("single case, beam shafts ...")
-    out["single_case_fe"] = single_case_fe(quick)
-    log("baseline (NumPy + SciPy DOP853) ...")
-    out["baseline"] = baseline(quick)
-    out["ratio"] = out["single_case"]["mesh_periods_per_s"] / out["baseline"]["mesh_periods_per_s"]
-    log("sweep ...")
-    out["sweep"] = sweep(quick)
-    log("memory ...")
-    out["memory"] = memory(quick)
-    log("start-up ...")
-    out["startup"] = startup(quick)
+    steps = (("single_case", "single case", single_case),
+             ("single_case_fe", "single case, beam shafts", single_case_fe),
+             ("baseline", "baseline (NumPy + SciPy DOP853)", baseline), ("sweep", "sweep", sweep),
+             ("memory", "memory", memory), ("startup", "start-up", startup))  # fmt: skip
+    for key, label, bench in steps:
+        log(f"{label} ...")
+        out[key] = bench(quick)
+        if key == "baseline":  # "ratio" right after "baseline", as the JSON always had it
+            out["ratio"] = out["single_case"]["mesh_periods_per_s"] / out["baseline"]["mesh_periods_per_s"]
     return out
 
 

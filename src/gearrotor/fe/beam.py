@@ -124,13 +124,7 @@ def cowper(nu: float, diameter: float, inner_diameter: float = 0.0) -> float:
 
     kappa = 6 (1 + nu)(1 + m^2)^2 / [(7 + 6 nu)(1 + m^2)^2 + (20 + 12 nu) m^2], m = d_in / d
     (G. R. Cowper, J. Appl. Mech. 33 (1966) 335-340). Solid: 6 (1 + nu) / (7 + 6 nu).
-
-    Parameters
-    ----------
-    nu : float
-        Poisson's ratio (-).
-    diameter, inner_diameter : float
-        Outer and inner diameter (m).
+    The parameters are those of :func:`hutchinson`.
     """
     m2 = (inner_diameter / diameter) ** 2
     return 6.0 * (1.0 + nu) * (1.0 + m2) ** 2 / ((7.0 + 6.0 * nu) * (1.0 + m2) ** 2 + (20.0 + 12.0 * nu) * m2)
