@@ -124,10 +124,8 @@ def vibration_indicators(result: "Result", variable: str = "dte", *, mesh: int =
 
     Parameters
     ----------
-    result : Result
-        A simulation result.
-    variable, mesh, node
-        The signal (see :func:`~gearrotor.analysis.sampling.series`).
+    result, variable, mesh, node
+        A simulation result and the signal in it (see :func:`~gearrotor.analysis.sampling.series`).
     n_sidebands : int
         Sidebands on each side of f_m in the sideband energy ratios.
 

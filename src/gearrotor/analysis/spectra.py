@@ -76,10 +76,8 @@ def amplitude_spectrum(result: "Result", variable: str = "dte", *, mesh: int = 0
 
     Parameters
     ----------
-    result : Result
-        A simulation result.
-    variable, mesh, node
-        The signal (see :func:`~gearrotor.analysis.sampling.series`).
+    result, variable, mesh, node
+        A simulation result and the signal in it (see :func:`~gearrotor.analysis.sampling.series`).
     window : str
         ``"boxcar"`` (exact over whole periods) or ``"hann"`` (amplitude-corrected).
 
@@ -109,10 +107,8 @@ def order_spectrum(result: "Result", variable: str = "dte", *, mesh: int = 0, no
 
     Parameters
     ----------
-    result : Result
-        A simulation result.
-    variable, mesh, node
-        The signal (see :func:`~gearrotor.analysis.sampling.series`).
+    result, variable, mesh, node
+        A simulation result and the signal in it (see :func:`~gearrotor.analysis.sampling.series`).
     reference_node : int, optional
         Node whose angle is the reference; default gear a of mesh ``mesh`` (the pinion).
     samples_per_revolution : int, optional

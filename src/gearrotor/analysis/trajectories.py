@@ -78,10 +78,8 @@ def phase_portrait(result: "Result", variable: str = "dte", *, mesh: int = 0, no
 
     Parameters
     ----------
-    result : Result
-        A simulation result.
-    variable, mesh, node
-        The signal (see :func:`~gearrotor.analysis.sampling.series`).
+    result, variable, mesh, node
+        A simulation result and the signal in it (see :func:`~gearrotor.analysis.sampling.series`).
     method : str
         How the rate is obtained: ``"central"`` (central differences), ``"spectral"``
         (Fourier differentiation, see :func:`~gearrotor.analysis.sampling.rate`) or
