@@ -62,6 +62,13 @@ def nominal_angle(node_f, i, t):
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def _plane_state(v, dof, n):
+    """x, y and theta of node ``n`` in ``v`` (the displacements q or the velocities qd)."""
+    i = dof[n, 0]
+    return v[i], v[i + 1], v[dof[n, 2]]
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out):
     """Evaluate one mesh; write the quantities ``MO_*`` into ``out``.
 
@@ -95,20 +102,10 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out):
     cg = math.cos(mf[MF_GAMMA0]) if mf[MF_GAMMA0] != 0.0 else 1.0
     sg = math.sin(mf[MF_GAMMA0])
 
-    ia = dof[na, 0]
-    ib = dof[nb, 0]
-    xa = q[ia]
-    ya = q[ia + 1]
-    tha = q[dof[na, 2]]
-    xb = q[ib]
-    yb = q[ib + 1]
-    thb = q[dof[nb, 2]]
-    vxa = qd[ia]
-    vya = qd[ia + 1]
-    wa = qd[dof[na, 2]]
-    vxb = qd[ib]
-    vyb = qd[ib + 1]
-    wb = qd[dof[nb, 2]]
+    xa, ya, tha = _plane_state(q, dof, na)
+    xb, yb, thb = _plane_state(q, dof, nb)
+    vxa, vya, wa = _plane_state(qd, dof, na)
+    vxb, vyb, wb = _plane_state(qd, dof, nb)
 
     # centre line d, its direction e(beta) = (cb, sb), length L and rates
     dx = mf[MF_L0] * cg + xb - xa
