@@ -1,7 +1,7 @@
 """Regenerate the study figures of docs/analyses.md: ``python docs/make_study_figures.py``.
 
 About a minute on 2 cores. The backlash oscillator is the one of the tests
-(``tests/unit/study_systems.py``, MODEL.md B5); the other studies use the ``paper`` preset.
+(``tests/unit/study_systems.py``, benchmark B5 of docs/validation.md); the other studies use the ``paper`` preset.
 The PNG files go to docs/figures/ at 90 dpi; the numbers quoted in the text are printed.
 """
 
@@ -44,7 +44,7 @@ def main():
         X = fr.metric("dte_p2p", d) / 2 / ks.B0
         print(d, " ".join(f"{o:.2f}:{x:.4f}" for o, x in zip(omegas, X)))
     fr.ds = fr.ds.assign_coords(Omega=("value", omegas, {"long_name": "Ω = ω_mesh / ω_n", "units": ""}))
-    fig = fr.plot(x="Omega", title="Backlash oscillator (MODEL.md B5), swept up and down")
+    fig = fr.plot(x="Omega", title="Backlash oscillator (benchmark B5, docs/validation.md), swept up and down")
     save_png(fig, OUT / "study_frequency_sweep.png", dpi=DPI)
 
     # bifurcation diagram: the same oscillator, forced harder, period doubling to chaos

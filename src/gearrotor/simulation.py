@@ -1,4 +1,4 @@
-"""Time simulation: static start, transient, sampled steady state (MODEL.md section 8).
+"""Time simulation: static start, transient, sampled steady state (docs/model.md §8).
 
 The one-line happy path is :func:`simulate`; :class:`Simulation` exposes the steps (assembly,
 equilibrium, step size, integration) for users who need them.
@@ -87,7 +87,7 @@ class Simulation:
 
     @property
     def equilibrium(self) -> np.ndarray:
-        """Static equilibrium displacements (MODEL.md section 8).
+        """Static equilibrium displacements (docs/model.md §8).
 
         It is that of the healthy system, whatever the speed (only its sign orients the
         torques): cases that change only the bow, the eccentricity or the speed reuse it.

@@ -1,8 +1,8 @@
 """Sampling helpers for the signal analyses: signal selection, actual shaft angles, and local
 cubic interpolation of sampled signals (values and rates) at arbitrary times.
 
-The actual angle of node i is phi_i(t) = omega_i t + alpha_i t^2 / 2 + theta_i(t) (MODEL.md
-section 2; alpha the nominal angular acceleration of a speed ramp); here it is measured in the
+The actual angle of node i is phi_i(t) = omega_i t + alpha_i t^2 / 2 + theta_i(t) (docs/model.md
+§2; alpha the nominal angular acceleration of a speed ramp); here it is measured in the
 node's direction of rotation, sigma_i phi_i with sigma_i = sign(omega_i), so that it grows.
 """
 

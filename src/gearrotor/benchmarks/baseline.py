@@ -1,6 +1,6 @@
 """The SciPy baseline of the performance benchmark.
 
-A plain implementation of the equations of MODEL.md sections 2-7, written the way a typical
+A plain implementation of the equations of docs/model.md §2–7, written the way a typical
 researcher writes it: a NumPy right-hand side with assembled (dense) stiffness and damping
 matrices, the mesh force in plain Python, the accelerations from the global 3n x 3n mass
 matrix M(q) by ``np.linalg.solve``, integrated by :func:`scipy.integrate.solve_ivp` with
@@ -146,7 +146,7 @@ class BaselineModel:
 
     # ------------------------------------------------------------------ mesh
     def mesh_force(self, ms: _Mesh, t: float, q: np.ndarray, qd: np.ndarray) -> dict:
-        """Mesh quantities of MODEL.md section 5 (plain Python, scalar maths)."""
+        """Mesh quantities of docs/model.md §5 (plain Python, scalar maths)."""
         a, b = ms.node_a, ms.node_b
         xa, ya, tha = q[3 * a], q[3 * a + 1], q[3 * a + 2]
         xb, yb, thb = q[3 * b], q[3 * b + 1], q[3 * b + 2]
@@ -270,7 +270,7 @@ class BaselineModel:
         return f
 
     def mass_matrix(self, t: float, q: np.ndarray) -> np.ndarray:
-        """The global 3n x 3n mass matrix M(q) of MODEL.md section 7."""
+        """The global 3n x 3n mass matrix M(q) of docs/model.md §7."""
         n = self.n
         a = self.omega * t + q[2::3] + self.chi
         me = self.m * self.e

@@ -59,7 +59,7 @@ def mesh_row(system: System, m) -> tuple[np.ndarray, np.ndarray]:
     ga, gb = system.gear(m.gear_a), system.gear(m.gear_b)
     m_e = ga.polar_inertia * gb.polar_inertia / (ga.polar_inertia * geo.r_bb**2 + gb.polar_inertia * geo.r_ba**2)
     k_single, k_double, eps, table = _stiffness(system, m, geo.contact_ratio)
-    # the mean of the wave: static equilibrium and linearisation (MODEL.md section 8)
+    # the mean of the wave: static equilibrium and linearisation (docs/model.md §8)
     k_mean = (eps - 1.0) * k_double + (2.0 - eps) * k_single if table is None else float(np.mean(table))
     row[kin.MF_RBA] = geo.r_ba
     row[kin.MF_RBB] = geo.r_bb

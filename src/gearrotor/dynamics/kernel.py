@@ -4,7 +4,7 @@
 ``W`` a work array of shape (n_nodes, :data:`N_WORK`) and ``f`` one of length n_dof, both owned
 by the caller, so that the kernel allocates nothing.
 
-Generalized forces (MODEL.md sections 4 to 6, docs/model.md)::
+Generalized forces (docs/model.md §4–6, docs/model.md)::
 
     f = g - K (q - b(phi)) - C (qd - b_dot) - phi_dot G qd + bearings + torques + meshes,
 
@@ -15,7 +15,7 @@ theta_i (-dU/dtheta, -dR/dtheta_dot), and gravity -m_i g e_i cos(phi_i + chi_i) 
 eccentric node.
 
 Accelerations: the mass matrix is the constant healthy M0 plus, at each eccentric node, the
-exact couplings of MODEL.md section 7 (m e on x-theta and y-theta, m e^2 on theta). Where M0 is
+exact couplings of docs/model.md §7 (m e on x-theta and y-theta, m e^2 on theta). Where M0 is
 diagonal per node (the chain model) each node's 3x3 system is solved in closed form; otherwise
 (beam shafts) with the constant inverse of M0 (sparse, block by block) and the
 Sherman-Morrison-Woodbury identity over the rank-2 couplings of the eccentric nodes, a dense

@@ -1,4 +1,4 @@
-"""The compiled mass solve: accelerations from the generalized forces (MODEL.md section 7).
+"""The compiled mass solve: accelerations from the generalized forces (docs/model.md §7).
 
 The mass matrix is the constant healthy M0 plus, at each eccentric node, the exact couplings
 m e on x-theta and y-theta and m e^2 on theta. Where M0 is diagonal per node (the chain model)
@@ -17,7 +17,7 @@ from .layout import _CE, _PHID, _SE, NF_ALPHA, NF_E, NF_J, NF_M, PI_HELD
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def _nodal_accelerations(t, qd, f, P, W, acc):
-    """Per-node 3x3 mass matrices in closed form (MODEL.md section 7). With a nominal angular
+    """Per-node 3x3 mass matrices in closed form (docs/model.md §7). With a nominal angular
     acceleration alpha (a speed ramp) phi'' = alpha + theta'', which moves (J + m e^2) alpha to
     the right-hand side of the rotation and m e alpha (sin a, -cos a) to the lateral ones."""
     node_f = P.node_f

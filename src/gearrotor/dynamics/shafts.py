@@ -6,7 +6,7 @@ healthy mass M over its own DOF, with the global index of each of them; the asse
 disks and the drive inertias are attached by the builders (they are part of the shaft's
 mass); bearings, torques and meshes are force elements and are not.
 
-``chain`` (MODEL.md section 4, the paper's model): per segment a lateral spring 12 E I / l^3
+``chain`` (docs/model.md §4, the paper's model): per segment a lateral spring 12 E I / l^3
 and a torsional spring G I_p / l between neighbouring nodes, each with the damper
 2 lambda sqrt(k m_red) (m_red, J_red the reduced lumped masses of the two end nodes); lumped
 masses m, m, J on x, y, theta.

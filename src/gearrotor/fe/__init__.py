@@ -1,8 +1,8 @@
 """Beam finite-element shaft model: Timoshenko elements, assembly, modes and statics.
 
 The groundwork for a shaft model with slopes (u_x, psi_x, u_y, psi_y, theta per node) in
-place of the 12EI/l^3 chain of MODEL.md section 4, which is about 9x too stiff in bending
-(MODEL.md section 12, B6). It stands alone: the time-domain kernel does not use it yet.
+place of the 12EI/l^3 chain of docs/model.md §4, which is about 9x too stiff in bending
+(docs/model.md §12, B6). It stands alone: the time-domain kernel does not use it yet.
 
 - :mod:`gearrotor.fe.beam`: DOF layout and sign conventions, sections, shear coefficients,
   the element matrices (Timoshenko, Rayleigh, Euler-Bernoulli; torsion; gyroscopics).

@@ -23,7 +23,7 @@ Global DOF are node-major: DOF ``k`` of node ``i`` is ``5 i + k``
 Equations of motion
 -------------------
 ``M q'' + Omega G q' + K q = f``, with ``G`` the (skew-symmetric) gyroscopic matrix per unit
-spin speed Omega (rad/s, counter-clockwise about +z positive, as in MODEL.md section 2).
+spin speed Omega (rad/s, counter-clockwise about +z positive, as in docs/model.md §2).
 
 Gyroscopic sign convention. The tilts of a cross-section about x and y are
 theta_x = -psi_y, theta_y = psi_x, so its spin axis points along (psi_x, psi_y, 1). Its

@@ -227,7 +227,7 @@ def rotate_lateral(q: np.ndarray, angle: float) -> np.ndarray:
 def bow_dofs(system: System, bow: Bow, fe: ShaftMatrices | None = None) -> np.ndarray:
     """The bow of one shaft as an FE DOF vector (displacements and slopes), in the shaft frame.
 
-    The unstressed centreline at shaft angle 0 (MODEL.md section 3): u = rho(z) (cos psi, sin psi),
+    The unstressed centreline at shaft angle 0 (docs/model.md §3): u = rho(z) (cos psi, sin psi),
     psi_xy = rho'(z) (cos psi, sin psi), theta = 0; :func:`rotate_lateral` turns it with the
     shaft. ``single-bend`` and ``double-bend`` use the analytic half and full sine between the
     outermost bearings, rho = c sin(n pi xi), rho' = c n pi / (z1 - z0) cos(n pi xi), with c

@@ -1,4 +1,4 @@
-"""Spur-gear geometry (MODEL.md section 5): radii, contact ratio, operating pressure angle.
+"""Spur-gear geometry (docs/model.md §5): radii, contact ratio, operating pressure angle.
 
 All functions take and return SI values (m, rad).
 """

@@ -1,4 +1,4 @@
-"""Compiled mesh kinematics and contact force (MODEL.md section 5).
+"""Compiled mesh kinematics and contact force (docs/model.md §5).
 
 One function, :func:`mesh_eval`, evaluates a mesh for the current state: dynamic transmission
 error, backlash, contact state, stiffness and the force with its line of action. The three

@@ -1,4 +1,4 @@
-"""Bow shapes along a shaft and the per-node offsets they give (MODEL.md section 3)."""
+"""Bow shapes along a shaft and the per-node offsets they give (docs/model.md §3)."""
 
 from __future__ import annotations
 

@@ -44,7 +44,7 @@ TORSION_MASSES = ("consistent", "mixed", "lumped")
 
 @dataclass(frozen=True)
 class Shaft:
-    """A shaft: a chain of nodes joined by segments (MODEL.md section 4).
+    """A shaft: a chain of nodes joined by segments (docs/model.md §4).
 
     Parameters
     ----------
@@ -62,8 +62,8 @@ class Shaft:
         The paper's lambda': segment damping c = 2 lambda sqrt(k / (1/m_j + 1/m_k)) (-) of the
         ``chain`` model; for ``fe`` the damping ratio of :attr:`fe_damping`.
     model : str
-        Shaft model: ``"chain"`` (the paper's 12EI/l^3 springs, 3 DOF per node, MODEL.md
-        section 4) or ``"fe"`` (beam finite elements of :mod:`gearrotor.fe`, one element per
+        Shaft model: ``"chain"`` (the paper's 12EI/l^3 springs, 3 DOF per node, docs/model.md
+        §4) or ``"fe"`` (beam finite elements of :mod:`gearrotor.fe`, one element per
         segment, 5 DOF per node: x, y, theta and the slopes psi_x, psi_y;
         :mod:`gearrotor.dynamics.shafts`).
     beam_theory : str
@@ -276,7 +276,7 @@ class Bearing:
     name: str = ""
 
 
-#: The mesh kinematics of MODEL.md section 5.
+#: The mesh kinematics of docs/model.md §5.
 KINEMATICS = ("involute", "paper", "linear")
 
 
@@ -358,9 +358,9 @@ class Mesh:
         return (contact_ratio - 1.0) * self.k_double + (2.0 - contact_ratio) * self.k_single
 
 
-#: Bow shapes of MODEL.md section 3.
+#: Bow shapes of docs/model.md §3.
 BOW_SHAPES = ("single-bend", "double-bend", "kink", "custom")
-#: Bow formulations of MODEL.md section 3.
+#: Bow formulations of docs/model.md §3.
 BOW_FORMULATIONS = ("balanced", "unbalanced")
 
 
@@ -419,13 +419,13 @@ class Eccentricity:
     phase: float = 0.0
 
 
-#: Drive laws of MODEL.md section 6.
+#: Drive laws of docs/model.md §6.
 DRIVE_LAWS = ("torque", "motor", "speed")
 
 
 @dataclass(frozen=True)
 class Drive:
-    """Input and load torques and the drive law (MODEL.md section 6).
+    """Input and load torques and the drive law (docs/model.md §6).
 
     Parameters
     ----------

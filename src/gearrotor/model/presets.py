@@ -1,7 +1,7 @@
 """Cited parameter sets.
 
 ``paper``: the system of "Dynamic analysis of gear rotor system considering shaft bending"
-with its Table 1 reconstructed in MODEL.md section 11 (gear pair and bearings from Chen & Shao
+with its Table 1 reconstructed in docs/model.md §11 (gear pair and bearings from Chen & Shao
 2011 and Meng et al. 2020; rectangular mesh stiffness from the potential-energy method on
 this pair; shafts chosen). Node numbering as in the paper: 1-10 pinion shaft, 11-20 gear
 shaft; pinion at node 6, gear at node 16; bearings at 2, 10, 12, 20; input torque at node 1,
@@ -20,7 +20,7 @@ from ..errors import ConfigError
 from .elements import Bearing, Bow, Drive, Gear, Material, Mesh, Shaft, rpm
 from .system import System
 
-#: The bow cases of the paper's study (MODEL.md section 11): name -> {shaft: rho6 (m)}.
+#: The bow cases of the paper's study (docs/model.md §11): name -> {shaft: rho6 (m)}.
 PAPER_CASES: dict[str, dict[str, float]] = {
     "healthy": {},
     "pinion-0.01mm": {"pinion_shaft": 0.01e-3},
@@ -31,7 +31,7 @@ PAPER_CASES: dict[str, dict[str, float]] = {
 
 
 def paper(kinematics: str = "involute", bow: dict[str, float] | None = None) -> System:
-    """The paper's 20-node, 60-DOF gear rotor system (MODEL.md section 11).
+    """The paper's 20-node, 60-DOF gear rotor system (docs/model.md §11).
 
     Parameters
     ----------
@@ -65,10 +65,10 @@ def paper_fe(kinematics: str = "involute", bow: dict[str, float] | None = None,
              beam_theory: str = "timoshenko", fe_damping: str = "modal") -> System:  # fmt: skip
     """The paper's system with beam finite-element shafts (``Shaft.model = "fe"``).
 
-    As :func:`paper` (MODEL.md section 11: same nodes, gears, bearings at nodes 2, 10, 12, 20,
+    As :func:`paper` (docs/model.md §11: same nodes, gears, bearings at nodes 2, 10, 12, 20,
     mesh, drive and bow cases), but each shaft is 9 beam elements (5 DOF per node, 100 DOF in
-    all) instead of the 12EI/l^3 chain, which is about 9x too stiff in bending (MODEL.md
-    section 12, B6); shaft damping ratio lambda = 0.025 on every bending mode of each shaft
+    all) instead of the 12EI/l^3 chain, which is about 9x too stiff in bending (docs/model.md
+    §12, B6); shaft damping ratio lambda = 0.025 on every bending mode of each shaft
     (``"modal"``): stiffness-proportional damping tuned to the first mode would overdamp the
     100 kHz element modes and force a 0.2 us RK4 step for no physical gain
     (:mod:`gearrotor.dynamics.shafts`).

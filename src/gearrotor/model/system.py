@@ -43,7 +43,7 @@ class MeshGeometry:
 
 @dataclass(frozen=True)
 class System:
-    """A geared rotor-bearing system (MODEL.md section 1).
+    """A geared rotor-bearing system (docs/model.md §1).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""The layout of a result dataset: which variables, dims, units (MODEL.md section 9).
+"""The layout of a result dataset: which variables, dims, units (docs/model.md §9).
 
 :func:`time_variables` turns the raw sample arrays of a run (or of one chunk of it) into named
 variables without copying them where the DOF layout allows; :func:`static_parts` gives the

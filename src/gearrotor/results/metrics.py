@@ -1,4 +1,4 @@
-"""Summary metrics of a result (MODEL.md section 9, REFERENCE.md).
+"""Summary metrics of a result (docs/model.md §9, the reference implementation).
 
 All values SI (m, Hz, rad/s). Shaft frequencies are taken from the actual mean speed over the
 recorded window, as the reference does.
@@ -92,7 +92,7 @@ def summary(ds: xr.Dataset, mesh: int = 0) -> dict[str, float]:
 def window_statistics(ds: xr.Dataset, n_windows: int = 2, mesh: int = 0) -> list[dict[str, float]]:
     """Mean, RMS and peak-to-peak of delta in ``n_windows`` successive equal windows (m).
 
-    A steady response gives the same statistics in every window (MODEL.md section 8), if each
+    A steady response gives the same statistics in every window (docs/model.md §8), if each
     window holds a whole number of the response's periods.
     """
     d = ds["dte"].isel(mesh=mesh).values

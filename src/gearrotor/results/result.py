@@ -1,6 +1,6 @@
 """The result of a time simulation: an :class:`xarray.Dataset` with named SI variables.
 
-Variables (MODEL.md section 9), dims ``time`` and ``mesh``: ``dte`` (delta, m), ``te``
+Variables (docs/model.md §9), dims ``time`` and ``mesh``: ``dte`` (delta, m), ``te``
 (rotational transmission error, m), ``backlash`` (dynamic half backlash b, m),
 ``mesh_force`` (N), ``mesh_stiffness`` (N/m), ``contact`` (+1 drive, 0 separated, -1 back),
 ``center_distance`` (m), ``pressure_angle`` (rad), ``mesh_position`` (-); dims ``time`` and

@@ -67,7 +67,7 @@ def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float, loc
     stiffest shaft mode: dt = min(1 / (3 f_max), 1 / (100 f_m)), reduced to divide the output
     interval. RK4 is then at most at 75 % of its stability limit (omega_max dt <= 2.09 of 2.78)
     and damps only the fastest, unresolved modes (for the paper preset the 30 kHz lateral mode
-    of the 12EI/l^3 chain, which MODEL.md B6 shows to be an artefact of the chain anyway). For
+    of the 12EI/l^3 chain, which benchmark B6 of docs/validation.md shows to be an artefact of the chain anyway). For
     the paper preset (f_max = 29.96 kHz, f_m = 833 Hz) this gives 10 us at the default 10 us
     samples; against a run at 0.3125 us the DTE RMS moves by 0.003 % (healthy) and 0.0008 %
     (0.05 mm bow), the peak-to-peak by 0.13 % and 0.04 %, A(f_m) by 0.002 % and 0.004 %

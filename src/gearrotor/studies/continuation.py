@@ -5,7 +5,7 @@ the parameter changed. Sweeping up and down follows the solution branch that the
 so that jumps and coexisting solutions (hysteresis) appear, as in a slowly swept experiment.
 
 Continuing a state across a change of speed: the state holds rotation *deviations* theta from
-the nominal angle omega t (MODEL.md section 2). The next step starts at the time t0 at which its
+the nominal angle omega t (docs/model.md §2). The next step starts at the time t0 at which its
 nominal input angle equals the one reached (t0 = t_end omega_old / omega_new without ramps);
 every node's absolute angle phi = nominal + theta is kept, and so are the vibration velocities
 (the nominal speed changes, the deviations from it carry on). Without a change of speed,

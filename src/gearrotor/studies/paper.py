@@ -1,4 +1,4 @@
-"""The paper's study: the five bow cases of MODEL.md section 11, their results, table and figures.
+"""The paper's study: the five bow cases of docs/model.md §11, their results, table and figures.
 
 :func:`run_paper_study` simulates the cases of
 :data:`~gearrotor.model.presets.PAPER_CASES` one after the other and writes into one folder

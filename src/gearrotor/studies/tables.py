@@ -19,7 +19,7 @@ from ..results.metrics import METRICS
 DISPLAY_UNITS: dict[str, tuple[str, float]] = {"m": ("µm", 1e6), "1": ("-", 1.0)}
 
 #: The columns of the printed paper-study table (all lengths, shown in µm), with short headers
-#: as in REFERENCE.md.
+#: as in the reference implementation (docs/validation.md).
 PAPER_COLUMNS: dict[str, str] = {
     "dte_mean": "mean δ",
     "dte_rms": "RMS δ",

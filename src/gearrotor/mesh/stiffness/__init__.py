@@ -1,7 +1,7 @@
 """Mesh stiffness models: the stiffness k(s) of a spur pair over one mesh cycle (SI units).
 
 The mesh position s in [0, 1) is the roll along the line of action in base pitches, from the
-point where a new tooth pair comes into contact (MODEL.md section 5): with contact ratio eps,
+point where a new tooth pair comes into contact (docs/model.md §5): with contact ratio eps,
 two pairs are in contact for s < eps - 1 (the pair that has just entered, at roll s, and the
 leading pair, at roll s + 1) and one pair for s >= eps - 1.
 
