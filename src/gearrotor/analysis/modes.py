@@ -1,7 +1,7 @@
 """Modes of the linearised healthy system: frequencies, shapes and where the strain energy sits.
 
 The system is linearised by :func:`gearrotor.dynamics.linear.linearise` about its static
-equilibrium (MODEL.md section 8: no bow, no eccentricity, mean mesh stiffness k_mean, drive
+equilibrium (docs/model.md §8: no bow, no eccentricity, mean mesh stiffness k_mean, drive
 contact, nominal geometry). The undamped eigenproblem K phi = omega^2 M phi gives the natural
 frequencies and the mass-normalised mode shapes (phi^T M phi = 1). The strain energy of mode
 phi is split over the elements,
@@ -27,7 +27,7 @@ import numpy as np
 import xarray as xr
 
 from ..dynamics.assembly import Assembly, assemble
-from ..dynamics.linear import linearise, mesh_outputs, static_equilibrium
+from ..dynamics.linear import evaluator, linearise, static_equilibrium
 from ..mesh import kinematics as mk
 from ..model.system import System
 from .base import AnalysisResult
@@ -185,6 +185,7 @@ def mesh_gradients(asm: Assembly, q0: np.ndarray) -> np.ndarray:
     nm = a.mesh_i.shape[0]
     g = np.zeros((nm, a.n_dof))
     qd = np.zeros(a.n_dof)
+    evaluate = evaluator(a)
     for k in range(nm):
         for node in (a.mesh_i[k, mk.MI_NODE_A], a.mesh_i[k, mk.MI_NODE_B]):
             for c, h in ((0, 1e-8), (1, 1e-8), (2, 1e-7)):
@@ -192,7 +193,7 @@ def mesh_gradients(asm: Assembly, q0: np.ndarray) -> np.ndarray:
                 qp, qm = q0.copy(), q0.copy()
                 qp[j] += h
                 qm[j] -= h
-                op, om = mesh_outputs(a, 0.0, qp, qd)[k], mesh_outputs(a, 0.0, qm, qd)[k]
+                op, om = evaluate(0.0, qp, qd)[1][k], evaluate(0.0, qm, qd)[1][k]
                 g[k, j] = ((op[mk.MO_DTE] - op[mk.MO_B]) - (om[mk.MO_DTE] - om[mk.MO_B])) / (2 * h)
     return g
 

@@ -20,6 +20,7 @@ import scipy.sparse as sp
 from .._memo import Memo
 from ..errors import ConfigError
 from ..fe.shaft import bow_dofs
+from ..mesh.kinematics import MODE_AUTO
 from ..model.bow import node_offsets
 from ..model.system import System
 from .forces import ForceRows, force_rows
@@ -115,7 +116,7 @@ class Assembly:
         return replace(self, rows=self.rows._replace(**rows))
 
     def healthy(self) -> "Assembly":
-        """A copy without bow and eccentricity (MODEL.md section 8)."""
+        """A copy without bow and eccentricity (docs/model.md §8)."""
         nf = self.node_f.copy()
         nf[:, NF_E] = 0.0
         nf[:, NF_RHO] = 0.0
@@ -147,8 +148,6 @@ class Assembly:
         a_nom[self.dof[:, 2]] = nf[:, NF_ALPHA]
         minv = pk["minv"]
         c = np.ascontiguousarray
-        from ..mesh.kinematics import MODE_AUTO
-
         return KernelData(
             node_f=c(nf), dof=c(self.dof), tilt=c(self.tilt), bow0=c(self.bow0), bowed=bowed,
             spr_i=pk["spr_i"], spr_f=pk["spr_f"], kp=pk["kp"], kc=pk["kc"], kv=pk["kv"], cv=pk["cv"],

@@ -1,8 +1,8 @@
-"""Kinetic and potential energy of a state (MODEL.md section 4), for conservation checks.
+"""Kinetic and potential energy of a state (docs/model.md §4), for conservation checks.
 
 Plain NumPy over the :class:`~gearrotor.dynamics.assembly.Assembly` arrays, vectorised over
 samples; only the mesh spring goes through the compiled mesh kinematics
-(:func:`gearrotor.dynamics.linear.mesh_outputs`), one call per sample.
+(:func:`gearrotor.dynamics.linear.evaluator`, built once), one call per sample.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import numpy as np
 from ..mesh.kinematics import MO_B, MO_CONTACT, MO_DTE, MO_K
 from .assembly import Assembly
 from .layout import NF_ALPHA, NF_CHI, NF_E, NF_M, NF_OMEGA, PF_G
-from .linear import mesh_outputs
+from .linear import evaluator
 
 
 def energy(asm: Assembly, t, q, qd) -> tuple[np.ndarray | float, np.ndarray | float]:
@@ -99,8 +99,9 @@ def energy(asm: Assembly, t, q, qd) -> tuple[np.ndarray | float, np.ndarray | fl
     # mesh springs, through the compiled kinematics
     if asm.mesh_i.shape[0]:
         Um = np.zeros(ns)
+        evaluate = evaluator(asm)
         for s in range(ns):
-            mo = mesh_outputs(asm, float(tt[s]), q2[s], qd2[s])
+            mo = evaluate(float(tt[s]), q2[s], qd2[s])[1]
             c = mo[:, MO_CONTACT]
             gap = np.where(c > 0, mo[:, MO_DTE] - mo[:, MO_B], mo[:, MO_DTE] + mo[:, MO_B])
             Um[s] = 0.5 * np.sum(np.where(c != 0, mo[:, MO_K] * gap**2, 0.0))

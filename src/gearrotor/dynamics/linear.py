@@ -1,6 +1,6 @@
 """Generalized forces from Python, static equilibrium and the linearised system (M, C, K).
 
-MODEL.md section 8: the static equilibrium of the healthy system (no bow, no eccentricity)
+docs/model.md §8: the static equilibrium of the healthy system (no bow, no eccentricity)
 with the mean mesh stiffness and drive-flank contact imposed, under gravity and the torques,
 the input node's angle held at 0. It is found by Newton's method on the full nonlinear static
 equations, with the Jacobian by central differences of the compiled force function.
@@ -19,28 +19,35 @@ from .kernel import forces, work_arrays
 from .support import absurd_deflection, unsupported_motion
 
 
-def force_function(asm: Assembly):
-    """A function (t, q, qd) -> generalized forces (N, N m) of ``asm``, its kernel data built once."""
+def evaluator(asm: Assembly):
+    """A function (t, q, qd) -> (generalized forces (N, N m), mesh outputs ``MO_*``) of ``asm``,
+    its kernel data and work arrays built once (for the many evaluations of a Jacobian or of
+    an energy record)."""
     P = asm.params()
     W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
+    nm = asm.mesh_i.shape[0]
 
-    def evaluate(t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    def evaluate(t: float, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         forces(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), P, W, f, mo)
-        return f.copy()
+        return f.copy(), mo[:nm].copy()
 
     return evaluate
 
 
+def force_function(asm: Assembly):
+    """A function (t, q, qd) -> generalized forces (N, N m) of ``asm``, its kernel data built once."""
+    evaluate = evaluator(asm)
+    return lambda t, q, qd: evaluate(t, q, qd)[0]
+
+
 def generalized_forces(asm: Assembly, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     """Generalized forces (N, N m) on every DOF at time ``t`` (s) and state (q, qd)."""
-    return force_function(asm)(t, q, qd)
+    return evaluator(asm)(t, q, qd)[0]
 
 
 def mesh_outputs(asm: Assembly, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     """Mesh quantities (rows of :mod:`gearrotor.mesh.kinematics` ``MO_*``) at a state."""
-    W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
-    forces(t, np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float), asm.params(), W, f, mo)
-    return mo[: asm.mesh_i.shape[0]].copy()
+    return evaluator(asm)(t, q, qd)[1]
 
 
 def _steps(asm: Assembly) -> np.ndarray:
@@ -69,7 +76,7 @@ def jacobian(asm: Assembly, q: np.ndarray, qd: np.ndarray, wrt: str = "q", t: fl
 
 
 def static_equilibrium(asm: Assembly, tol: float = 1e-11, max_iter: int = 30) -> np.ndarray:
-    """Displacements q (m, rad) of the static equilibrium of MODEL.md section 8.
+    """Displacements q (m, rad) of the static equilibrium of docs/model.md §8.
 
     The input node's theta is held at 0 (it fixes the free rigid-body rotation); the other DOF
     satisfy f(q) = 0 for the healthy system with the mean mesh stiffness in drive contact.
