@@ -19,7 +19,7 @@ from .errors import ConfigError, SimulationError
 from .model.system import System
 from .results.dataset import N_MESH_RECORDED
 from .options import SimulationOptions
-from .solvers.base import default_time_step, substeps
+from .solvers.base import default_time_step, step_grid
 from .dynamics.kernel import work_arrays
 from .dynamics.layout import NF_E, NF_RHO
 
@@ -116,7 +116,7 @@ class Simulation:
     def dt(self) -> float:
         """The fixed time step used by ``rk4`` (s)."""
         if self.options.solver.dt is not None:
-            substeps(self.options.solver.dt, self.options.sample_dt)
+            step_grid(self.options.solver.dt, self.options.sample_dt)
             return self.options.solver.dt
         fm = max((self.system.mesh_geometry(m).mesh_frequency for m in self.system.meshes), default=0.0)
         return default_time_step(self.largest_rate / (2 * math.pi), fm, self.options.sample_dt,
@@ -152,7 +152,7 @@ class Simulation:
         limit = self.divergence_limit
         method = opt.solver.method
         dt = self.dt if method == "rk4" else None
-        nsub = substeps(dt, opt.sample_dt) if dt else 0
+        nsub, nper = step_grid(dt, opt.sample_dt) if dt else (0, 1)
         stats = np.zeros(3, dtype=np.int64)
         h = [dt or opt.sample_dt / 4]
 
@@ -176,7 +176,7 @@ class Simulation:
                 bufs = dummy
             locate = opt.solver.locate_switches
             if method == "rk4":
-                status = rk4_samples(t_start, y, dt, nsub, count, P, W, f, mo, *bufs, record_on, opt.with_velocity,
+                status = rk4_samples(t_start, y, dt, nsub, nper, count, P, W, f, mo, *bufs, record_on, opt.with_velocity,
                                      limit, locate, stats)  # fmt: skip
             else:
                 status, h[0] = dopri5_samples(

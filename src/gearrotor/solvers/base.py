@@ -59,19 +59,22 @@ STEPS_PER_MESH_PERIOD = 100
 
 
 def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float, located: bool = True) -> float:
-    """The RK4 step (s) that converges the paper cases, dividing ``sample_dt`` exactly.
+    """The RK4 step (s) that converges the paper cases, on the grid of the output interval.
 
     ``f_max`` (Hz) is the fastest rate of the linearised system over 2 pi: its highest natural
     frequency unless a stiff damper is faster. With the stiffness switches located (the
     default) the step is chosen by the accuracy of the response, not by the stability of the
-    stiffest shaft mode: dt = min(1 / (3 f_max), 1 / (100 f_m)), reduced to divide the output
-    interval. RK4 is then at most at 75 % of its stability limit (omega_max dt <= 2.09 of 2.78)
-    and damps only the fastest, unresolved modes (for the paper preset the 30 kHz lateral mode
-    of the 12EI/l^3 chain, which benchmark B6 of docs/validation.md shows to be an artefact of the chain anyway). For
-    the paper preset (f_max = 29.96 kHz, f_m = 833 Hz) this gives 10 us at the default 10 us
-    samples; against a run at 0.3125 us the DTE RMS moves by 0.003 % (healthy) and 0.0008 %
-    (0.05 mm bow), the peak-to-peak by 0.13 % and 0.04 %, A(f_m) by 0.002 % and 0.004 %
-    (docs/validation.md, "Time step").
+    stiffest shaft mode: dt = min(1 / (3 f_max), 1 / (100 f_m)), then rounded down to divide the
+    output interval ``sample_dt`` or, when it is longer than ``sample_dt``, to a whole number
+    of output intervals (the samples inside a step come from RK4's dense output, see
+    :mod:`gearrotor.solvers.rk4`). RK4 is then at most at 75 % of its stability limit
+    (omega_max dt <= 2.09 of 2.78) and damps only the fastest, unresolved modes (for the paper
+    preset the 30 kHz lateral mode of the 12EI/l^3 chain, which benchmark B6 of
+    docs/validation.md shows to be an artefact of the chain anyway). For the paper preset
+    (f_max = 29.96 kHz, f_m = 833 Hz) this gives 10 us for any output interval of 10 us or a
+    divisor of it; against a run at 0.3125 us the DTE RMS moves by 0.003 % (healthy) and
+    0.0008 % (0.05 mm bow), the peak-to-peak by 0.13 % and 0.04 %, A(f_m) by 0.002 % and
+    0.004 % (docs/validation.md, "Time step").
     Without location the jumps cost RK4 its order and dt = min(1 / (24 f_max), ...) (1.25 us,
     the reference's step) is needed for the healthy case, whose switches fall on the same phase
     of the step grid every mesh period (at 2.5 us its A(f_m) moves by 0.13 %).
@@ -82,13 +85,27 @@ def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float, loc
         target = min(target, 1.0 / (STEPS_PER_MESH_PERIOD * mesh_frequency))
     if not math.isfinite(target):
         target = sample_dt
+    if target >= sample_dt:
+        return sample_dt * max(1, math.floor(target / sample_dt * (1 + 1e-12)))
     nsub = max(1, math.ceil(sample_dt / target * (1 - 1e-12)))
     return sample_dt / nsub
 
 
+def step_grid(dt: float, sample_dt: float) -> tuple[int, int]:
+    """(steps per output interval, output intervals per step) of an RK4 step ``dt``.
+
+    One of the two is 1: ``sample_dt`` must be a whole multiple of ``dt``, or ``dt`` a whole
+    multiple of ``sample_dt`` (the samples inside a step then come from the dense output).
+    """
+    for a, b in ((sample_dt, dt), (dt, sample_dt)):
+        n = round(a / b)
+        if n >= 1 and abs(n * b - a) <= 1e-9 * a:
+            return (int(n), 1) if a is sample_dt else (1, int(n))
+    raise ConfigError("simulation.dt", f"the output interval {sample_dt:.6g} s must be a whole multiple of dt = {dt:.6g} s, "
+                      "or dt a whole multiple of the output interval")  # fmt: skip
+
+
 def substeps(dt: float, sample_dt: float) -> int:
-    """Number of steps of ``dt`` per output sample; ``sample_dt`` must be a multiple of ``dt``."""
-    n = round(sample_dt / dt)
-    if n < 1 or abs(n * dt - sample_dt) > 1e-9 * sample_dt:
-        raise ConfigError("simulation.dt", f"the output interval {sample_dt:.6g} s must be a whole multiple of dt = {dt:.6g} s")
-    return int(n)
+    """Number of steps of ``dt`` per output sample (1 when a step spans several samples);
+    raises :class:`ConfigError` unless one is a whole multiple of the other (:func:`step_grid`)."""
+    return step_grid(dt, sample_dt)[0]

@@ -7,6 +7,18 @@ held at the value of each part while RK4 integrates it, so the jumps cost no acc
 without a switch is an ordinary RK4 step.
 
 The four stages run in one loop with a single (inlined) call of the right-hand side.
+
+The step need not divide the output interval: a step may also span several samples
+(``nper`` of them), which are then taken from the continuous extension of RK4 (dense output
+of order 3, Hairer, Norsett & Wanner, *Solving ODEs I*, II.6),
+
+    y(t + theta h) = y + h [b1 k1 + b2 (k2 + k3) + b4 k4],
+    b1 = theta - 3 theta^2 / 2 + 2 theta^3 / 3,  b2 = theta^2 - 2 theta^3 / 3,
+    b4 = -theta^2 / 2 + 2 theta^3 / 3,
+
+and recorded from a force evaluation at the interpolated state (with the stiffness held for
+the (part-)step that holds the sample). The step is then chosen by the accuracy of the
+response alone, not by the sampling that resolves its peaks.
 """
 
 from __future__ import annotations
@@ -17,7 +29,7 @@ from numba import njit
 from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
 
 from ..dynamics.kernel import (
-    hold_stiffness, next_switch_time, record_from, release_stiffness, rhs, state_ok, stiffness_record,
+    hold_stiffness, next_switch_time, record, record_from, release_stiffness, rhs, state_ok, stiffness_record,
 )  # fmt: skip
 
 #: Stage nodes c_s and the weight of the previous stage in its input, a_s (classical RK4).
@@ -26,25 +38,38 @@ WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, record_on,
+def rk4_samples(t0, y, dt, nsub, nper, n_samples, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, record_on,
                 with_velocity, limit, locate, stats):  # fmt: skip
-    """Advance ``y`` in place by ``n_samples * nsub`` steps of ``dt``.
+    """Advance ``y`` in place over ``n_samples`` output intervals.
 
-    Sample k is recorded at t0 + k nsub dt (before its steps) when ``record_on``, from the
-    first evaluation of its step. ``stats`` (int64[3]) accumulates steps, split steps and RHS
-    evaluations. Returns -1 on success, or the index of the sample after which the state
-    became invalid.
+    Either ``nsub`` steps of ``dt`` per sample (``nper == 1``; the output interval is
+    ``nsub * dt``), or ``nper`` samples per step (``nsub == 1``; the interval is ``dt / nper``,
+    a last step shortened to end on the last sample). Sample k is at t0 + k times the
+    interval, recorded when ``record_on``: from the first evaluation of the step that starts on
+    it, otherwise from the dense output. ``stats`` (int64[3]) accumulates steps, split steps
+    and RHS evaluations (those of the samples not counted). Returns -1 on success, or the index
+    of the sample after which the state became invalid.
     """
     n = y.shape[0]
     ks = np.empty((4, n))
     yt = np.empty(n)
+    y0 = np.empty(n)
     used = stiffness_record(P)
     tiny = 1e-9 * dt
-    for k in range(n_samples):
-        tk = t0 + k * nsub * dt
+    if nper == 1:
+        n_steps = n_samples
+        sdt = nsub * dt
+    else:
+        n_steps = (n_samples + nper - 1) // nper
+        sdt = dt / nper
+    t_final = t0 + n_samples * sdt
+    for k in range(n_steps):
+        tk = t0 + k * nsub * dt if nper == 1 else t0 + k * dt
         for j in range(nsub):
             t = tk + j * dt
             t_end = t + dt
+            if nper > 1 and k == n_steps - 1:
+                t_end = t_final
             first = True
             while True:
                 h = t_end - t
@@ -63,11 +88,30 @@ def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh
                             yt[i] = y[i] + a * ks[s - 1, i]
                     rhs(t + C[s] * h, yt, ks[s], P, W, f, mo)
                     if s == 0 and first and j == 0 and record_on:
-                        record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity)
+                        record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k * nper, with_velocity)
                 stats[2] += 4
+                if nper > 1:
+                    for i in range(n):
+                        y0[i] = y[i]
                 for i in range(n):
                     y[i] += h * (WEIGHTS[0] * ks[0, i] + WEIGHTS[1] * ks[1, i] + WEIGHTS[2] * ks[2, i]
                                  + WEIGHTS[3] * ks[3, i])  # fmt: skip
+                if nper > 1 and record_on:
+                    # samples strictly inside this (part-)step, from its continuous extension
+                    for m in range(1, nper):
+                        ks_idx = k * nper + m
+                        if ks_idx >= n_samples:
+                            break
+                        tm = t0 + ks_idx * sdt
+                        if tm < t - tiny or tm >= t + h - tiny:  # in another part of the step
+                            continue
+                        th = (tm - t) / h
+                        b1 = th * (1.0 - th * (1.5 - th * (2.0 / 3.0)))
+                        b2 = th * th * (1.0 - th * (2.0 / 3.0))
+                        b4 = th * th * (th * (2.0 / 3.0) - 0.5)
+                        for i in range(n):
+                            yt[i] = y0[i] + h * (b1 * ks[0, i] + b2 * (ks[1, i] + ks[2, i]) + b4 * ks[3, i])
+                        record(tm, yt, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, ks_idx, with_velocity)
                 if h < t_end - t:
                     t = t + h
                     first = False
@@ -78,5 +122,5 @@ def rk4_samples(t0, y, dt, nsub, n_samples, P, W, f, mo, out_q, out_qd, out_mesh
         if locate:
             release_stiffness(P)
         if not state_ok(y, P, limit):
-            return k
+            return k * nper
     return -1
