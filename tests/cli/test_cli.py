@@ -204,3 +204,33 @@ def test_interrupted_study_leaves_complete_files_only(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["healthy.nc", "summary.csv"]
     assert len(pd.read_csv(tmp_path / "summary.csv", index_col="case")) == 1
     assert len(gr.load(tmp_path / "healthy.nc").time) == 400
+
+
+def test_paper_study_in_parallel_matches_the_serial_one(tmp_path):
+    """Two workers: the same files and numbers as in one process, reported in case order."""
+    from gearrotor.studies import run_paper_study
+
+    kw = dict(duration=0.002, transient=0.001, cases=["healthy", "pinion-0.01mm", "both-0.01mm"])
+    serial = run_paper_study(tmp_path / "serial", workers=1, figures=False, **kw)
+    seen = []
+    par = run_paper_study(tmp_path / "par", workers=2, on_case=lambda c, r, s: seen.append((c, len(r.time))), **kw)
+    assert seen == [("healthy", 400), ("pinion-0.01mm", 400), ("both-0.01mm", 400)]
+    pd.testing.assert_frame_equal(par, serial)
+    names = sorted(p.name for p in (tmp_path / "par").iterdir())  # no temporary folder left
+    assert names == ["both-0.01mm.nc", "fig3_healthy_vs_bent.png", "fig3_spectrum.png", "fig5_double_bending.png",
+                     "fig5_spectrum.png", "healthy.nc", "pinion-0.01mm.nc", "summary.csv"]  # fmt: skip
+    a, b = gr.load(tmp_path / "par" / "both-0.01mm.nc").ds, gr.load(tmp_path / "serial" / "both-0.01mm.nc").ds
+    np.testing.assert_array_equal(a.dte.values, b.dte.values)
+
+
+def test_interrupted_parallel_study_keeps_its_first_cases_only(tmp_path):
+    from gearrotor.studies import run_paper_study
+
+    def stop(case, result, seconds):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_paper_study(tmp_path, duration=0.002, transient=0.001, workers=2, on_case=stop)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["healthy.nc", "summary.csv"]
+    with pytest.raises(gr.ConfigError, match="workers"):
+        run_paper_study(tmp_path, workers=0)

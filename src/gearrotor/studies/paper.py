@@ -1,19 +1,22 @@
 """The paper's study: the five bow cases of docs/model.md §11, their results, table and figures.
 
 :func:`run_paper_study` simulates the cases of
-:data:`~gearrotor.model.presets.PAPER_CASES` one after the other and writes into one folder
+:data:`~gearrotor.model.presets.PAPER_CASES` (in parallel on the local cores, the figures drawn
+by the same workers as soon as their cases are done) and writes into one folder
 
 - ``<case>.nc`` for every case (:meth:`gearrotor.Result.save`);
 - ``summary.csv``: one row per case, a column per metric with its unit
   (:func:`~gearrotor.studies.tables.summary_table`), rewritten after every case;
 - the figures of :data:`FIGURES` (PNG), each as soon as the cases it shows are done.
 
-Every file is written atomically, so an interrupted study leaves complete files only.
+Every file is written atomically and the files appear in the order of the cases, so an
+interrupted study leaves the complete files of its first cases only.
 """
 
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable, Sequence
@@ -91,6 +94,11 @@ def paper_case(case: str, kinematics: str = "involute") -> System:
 PAPER_SAMPLE_DT = 5e-6
 
 
+#: Shortest simulated time per case (s) for which :func:`run_paper_study` runs the cases in
+#: parallel by default; shorter cases cost less than starting the worker processes.
+PARALLEL_ABOVE = 0.05
+
+
 def run_paper_study(
     out_dir: str | os.PathLike,
     *,
@@ -102,6 +110,7 @@ def run_paper_study(
     cases: Sequence[str] | None = None,
     figures: bool = True,
     on_case: Callable[[str, "Result", float], None] | None = None,
+    workers: int | None = None,
 ) -> "pd.DataFrame":
     """Run the paper's bow cases and write their results, summary table and figures.
 
@@ -115,7 +124,8 @@ def run_paper_study(
         Recorded time, discarded transient and output interval of every case (s). The defaults
         record 300 mesh periods (2 hunting periods) after 0.2 s.
     progress : bool
-        Show a progress bar per case (tqdm).
+        Show a progress bar (tqdm): per case when run one after the other, over the cases
+        when run in parallel.
     cases : sequence of str, optional
         A subset of :data:`PAPER_CASES` (run in the order of ``PAPER_CASES``); default all.
         A figure is drawn only when all the cases it shows were run.
@@ -123,7 +133,13 @@ def run_paper_study(
         Draw the figures (needs matplotlib).
     on_case : callable, optional
         Called as ``on_case(case, result, wall_seconds)`` after each case and the files it
-        completes are written (``wall_seconds`` counts both).
+        completes are written, in the order of the cases (``wall_seconds``: the case's
+        simulation and file).
+    workers : int, optional
+        Processes that run the cases and draw the figures, each as soon as a worker is free
+        (a figure once its cases are done): default one per core, up to the number of cases,
+        when a case simulates at least :data:`PARALLEL_ABOVE` s; 1 runs everything in the
+        calling process.
 
     Returns
     -------
@@ -134,13 +150,17 @@ def run_paper_study(
     Raises
     ------
     ConfigError
-        For an unknown case or kinematics, bad times, or an ``out_dir`` that is a file; raised
-        before anything is simulated.
+        For an unknown case or kinematics, bad times, a bad ``workers``, or an ``out_dir``
+        that is a file; raised before anything is simulated.
     SimulationError
-        If a case diverges; the files of the cases before it are complete.
-    """
-    import time
+        If a case diverges; the files of the cases before it (in case order) are complete.
 
+    Notes
+    -----
+    Whatever the number of workers, the files appear in the order of the cases, each written
+    completely before it is renamed into ``out_dir``: the workers write into a hidden
+    temporary folder of ``out_dir``, removed at the end, also when the study is interrupted.
+    """
     if isinstance(cases, str):
         cases = [cases]
     wanted = list(PAPER_CASES) if cases is None else list(dict.fromkeys(cases))
@@ -149,46 +169,181 @@ def run_paper_study(
     systems = {c: paper_case(c, kinematics) for c in wanted}  # validates names and kinematics
     order = [c for c in PAPER_CASES if c in systems]
     options = SimulationOptions(transient=transient, duration=duration, sample_dt=sample_dt)
+    if workers is not None and not (isinstance(workers, int) and workers >= 1):
+        raise ConfigError("workers", f"must be a whole number >= 1, got {workers!r}")
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ConfigError("out_dir", f"{out} exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
-
     pending = [f for f in FIGURES if set(f.cases) <= set(order)] if figures else []
+    if workers is None:
+        workers = min(len(order), _cores()) if transient + duration >= PARALLEL_ABOVE else 1
+    if workers <= 1:
+        return _run_serial(order, systems, options, out, pending, progress, on_case)
+    return _run_parallel(order, systems, options, out, pending, progress, on_case, workers)
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+class _Summary:
+    """The summary table, rewritten (atomically) after every case."""
+
+    def __init__(self, out: Path):
+        self.out = out
+        self.summaries: dict[str, dict[str, float]] = {}
+        self.table = summary_table({})
+
+    def add(self, case: str, summary: dict[str, float]) -> None:
+        self.summaries[case] = summary
+        self.table = summary_table(self.summaries)
+        with atomic_path(self.out / SUMMARY_FILE) as tmp:
+            self.table.to_csv(tmp)
+
+
+def _run_serial(order, systems, options, out, pending, progress, on_case):
+    """Every case and figure in the calling process, one after the other."""
     held: dict[str, "Result"] = {}
-    summaries: dict[str, dict[str, float]] = {}
-    table = summary_table({})
+    summary = _Summary(out)
     for case in order:
         t_start = time.perf_counter()
         result = simulate(systems[case], options, progress=progress)
         result.save(out / case_file(case))
-        summaries[case] = result.summary()
-        table = summary_table(summaries)
-        with atomic_path(out / SUMMARY_FILE) as tmp:
-            table.to_csv(tmp)
+        summary.add(case, result.summary())
         held[case] = result
         pending = _draw_ready(pending, held, out)
         needed = {c for f in pending for c in f.cases}
         held = {c: r for c, r in held.items() if c in needed}
         if on_case is not None:
             on_case(case, result, time.perf_counter() - t_start)
-    return table
+    return summary.table
+
+
+def _run_parallel(order, systems, options, out, pending, progress, on_case, workers):
+    """Cases and figures on a pool of ``workers`` processes; files renamed into ``out`` in case order."""
+    import concurrent.futures as cf
+    import multiprocessing as mp
+    import shutil
+    import tempfile
+
+    from ..results.result import Result
+    from .backends import _worker_init
+
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    tmp = Path(tempfile.mkdtemp(prefix=".paper-", dir=out))
+    pool = cf.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),))
+    summary = _Summary(out)
+    todo = list(order)
+    ready: list[StudyFigure] = []
+    running: dict = {}
+    finished: dict[str, tuple[dict, float]] = {}
+    reported: list[str] = []
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(order), unit="case", desc="paper study", leave=False)
+
+    def submit() -> None:
+        while len(running) < workers and (ready or todo):
+            if ready:  # a figure first: it is short, and frees its cases' results
+                spec = ready.pop(0)
+                paths = [str(out / case_file(c)) for c in spec.cases]
+                running[pool.submit(_draw_figure, spec, paths, str(tmp))] = ("figure", spec)
+            else:
+                case = todo.pop(0)
+                running[pool.submit(_run_case, systems[case], options, str(tmp / case_file(case)))] = ("case", case)
+
+    try:
+        submit()
+        while running:
+            done, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED)
+            for fut in done:
+                kind, what = running.pop(fut)
+                value = fut.result()  # a worker's exception (e.g. SimulationError) is raised here
+                if kind == "case":
+                    finished[what] = value
+                else:
+                    os.replace(tmp / what.filename, out / what.filename)
+            while len(reported) < len(order) and order[len(reported)] in finished:
+                case = order[len(reported)]
+                case_summary, wall = finished.pop(case)
+                os.replace(tmp / case_file(case), out / case_file(case))
+                summary.add(case, case_summary)
+                reported.append(case)
+                if bar is not None:
+                    bar.update(1)
+                for spec in [f for f in pending if set(f.cases) <= set(reported)]:
+                    pending.remove(spec)
+                    ready.append(spec)
+                if on_case is not None:
+                    on_case(case, Result.load(out / case_file(case), lazy=True), wall)
+            submit()
+    except BaseException:
+        processes = list(getattr(pool, "_processes", {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in processes:
+            if p.is_alive():
+                p.terminate()
+        for p in processes:
+            p.join(timeout=5)
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+        pool.shutdown(wait=True)
+        shutil.rmtree(tmp, ignore_errors=True)
+    return summary.table
+
+
+def _run_case(system: System, options: SimulationOptions, path: str) -> tuple[dict[str, float], float]:
+    """In a worker: simulate one case and write its result to ``path``; its summary and wall time."""
+    t0 = time.perf_counter()
+    result = simulate(system, options)
+    result.save(path)
+    return result.summary(), time.perf_counter() - t0
+
+
+def _draw_figure(spec: StudyFigure, paths: list[str], folder: str) -> None:
+    """In a worker: draw the figure ``spec`` from its cases' files into ``folder``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ..results.result import Result
+
+    results = {}
+    for case, path in zip(spec.cases, paths):
+        results[case] = Result.load(path, lazy=True)
+    try:
+        _draw(spec, results, Path(folder))
+    finally:
+        for r in results.values():
+            r.ds.close()
+
+
+def _draw(spec: StudyFigure, held: dict[str, "Result"], out: Path) -> None:
+    from ..plot import study as plots
+
+    builder = getattr(plots, spec.builder)
+    results = {case_label(c): held[c] for c in spec.cases}
+    fig = builder(results, spec.title) if spec.title else builder(results)
+    plots.save_png(fig, out / spec.filename)
 
 
 def _draw_ready(pending: list[StudyFigure], held: dict[str, "Result"], out: Path) -> list[StudyFigure]:
     """Draw and write the pending figures whose cases are all done; return those still pending."""
     left = []
     for fig_spec in pending:
-        if not all(c in held for c in fig_spec.cases):
+        if all(c in held for c in fig_spec.cases):
+            _draw(fig_spec, held, out)
+        else:
             left.append(fig_spec)
-            continue
-        from ..plot import study as plots
-
-        builder = getattr(plots, fig_spec.builder)
-        results = {case_label(c): held[c] for c in fig_spec.cases}
-        fig = builder(results, fig_spec.title) if fig_spec.title else builder(results)
-        plots.save_png(fig, out / fig_spec.filename)
     return left
 
 
-__all__ = ["run_paper_study", "paper_case", "case_file", "case_label", "FIGURES", "SUMMARY_FILE", "StudyFigure"]
+__all__ = ["run_paper_study", "paper_case", "case_file", "case_label", "FIGURES", "SUMMARY_FILE", "StudyFigure",
+           "PARALLEL_ABOVE"]
