@@ -10,13 +10,43 @@ def sine_amplitude(t: np.ndarray, x: np.ndarray, frequency: float) -> float:
 
     The fit includes a constant, so the mean does not leak into the amplitude. Over a window
     holding a whole number of periods this equals the Fourier amplitude at that frequency.
+    The 3 x 3 normal equations of the fit [1, cos wt, sin wt] are solved on x minus its mean
+    (the columns are nearly orthogonal over a window of many periods, so they are well
+    conditioned; a window shorter than about a period falls back to an orthogonal solve).
     """
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
-    w = 2.0 * np.pi * frequency * (t - t[0])
-    A = np.column_stack([np.ones_like(t), np.cos(w), np.sin(w)])
-    coef, *_ = np.linalg.lstsq(A, x, rcond=None)
+    c, s = _cos_sin(t, frequency)
+    xm = x - x.mean()
+    n = float(len(t))
+    sc, ss = c.sum(), s.sum()
+    G = np.array([[n, sc, ss], [sc, c @ c, c @ s], [ss, c @ s, s @ s]])
+    b = np.array([0.0, xm @ c, xm @ s])
+    if abs(frequency) * (t[-1] - t[0]) >= 1.0 and np.linalg.cond(G) < 1e8:
+        coef = np.linalg.solve(G, b)
+    else:
+        coef, *_ = np.linalg.lstsq(np.column_stack([np.ones_like(t), c, s]), xm, rcond=None)
     return float(np.hypot(coef[1], coef[2]))
+
+
+def _cos_sin(t: np.ndarray, frequency: float) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of 2 pi f (t - t0). On uniform samples, exp(i w k dt) for k = a m + b is
+    the product of two short tables exp(i w a m dt) exp(i w b dt) (each term exact to
+    round-off, no recurrence), which costs a complex product per sample instead of two
+    trigonometric functions."""
+    n = len(t)
+    w = 2.0 * np.pi * frequency
+    if n > 1024:
+        dt = (t[-1] - t[0]) / (n - 1)
+        k = np.arange(n)
+        if np.max(np.abs(t - t[0] - k * dt)) <= 1e-9 * dt:
+            m = 256
+            fine = np.exp(1j * w * dt * np.arange(m))
+            coarse = np.exp(1j * w * dt * m * np.arange((n + m - 1) // m))
+            z = (coarse[:, None] * fine[None, :]).reshape(-1)[:n]
+            return z.real.copy(), z.imag.copy()
+    ph = w * (t - t[0])
+    return np.cos(ph), np.sin(ph)
 
 
 def amplitude_spectrum(t: np.ndarray, x: np.ndarray, window: str = "boxcar") -> tuple[np.ndarray, np.ndarray]:
