@@ -7,6 +7,7 @@ equilibrium, step size, integration) for users who need them.
 from __future__ import annotations
 
 import math
+import time as _time
 from dataclasses import dataclass, replace
 from typing import Callable
 
@@ -155,6 +156,7 @@ class Simulation:
         nsub, nper = step_grid(dt, opt.sample_dt) if dt else (0, 1)
         stats = np.zeros(3, dtype=np.int64)
         h = [dt or opt.sample_dt / 4]
+        kernel_s = [0.0]  # wall time inside the compiled integrator
 
         n_rec = opt.n_samples
         n_tr = int(round(opt.transient / opt.sample_dt))
@@ -175,6 +177,7 @@ class Simulation:
             else:
                 bufs = dummy
             locate = opt.solver.locate_switches
+            t_kernel = _time.perf_counter()
             if method == "rk4":
                 status = rk4_samples(t_start, y, dt, nsub, nper, count, P, W, f, mo, *bufs, record_on, opt.with_velocity,
                                      limit, locate, stats)  # fmt: skip
@@ -183,6 +186,7 @@ class Simulation:
                     t_start, y, h[0], opt.solver.rtol, opt.solver.atol, opt.sample_dt, count, P, W, f, mo, *bufs,
                     record_on, opt.with_velocity, limit, opt.sample_dt, stats, locate,
                 )  # fmt: skip
+            kernel_s[0] += _time.perf_counter() - t_kernel
             if status >= 0:
                 t_fail = t_start + (status + 1) * opt.sample_dt
                 raise SimulationError(self._divergence_message(t_fail, dt))
@@ -202,7 +206,7 @@ class Simulation:
                 if progress is not None:
                     progress(count * opt.sample_dt)
         time = t0 + (n_tr + np.arange(n_rec)) * opt.sample_dt
-        st = {"method": method}
+        st = {"method": method, "kernel_s": kernel_s[0]}
         if method == "rk4":
             st.update(dt=dt, steps=int(stats[0]), split_steps=int(stats[1]), rhs_evaluations=int(stats[2]))
         else:

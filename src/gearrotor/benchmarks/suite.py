@@ -16,7 +16,16 @@ noisy shared machine changes both sides alike. The JSON written by ``--json`` ho
 - ``memory``: peak resident memory of the single case (``case_peak_mb``) and of a 10 s run
   streamed to disk at the default sampling (``long_run_peak_mb``), each in a fresh process;
 - ``startup``: wall time of ``gearrotor simulate`` on a short case in a fresh process with a
-  warm and with a cold kernel cache (``warm_s``, ``cold_s``).
+  warm and with a cold kernel cache (``warm_s``, ``cold_s``);
+- ``paper_study``: the whole ``gearrotor paper`` command in a fresh process (warm cache):
+  ``wall_s``, ``integration_s`` (the cases' time in the compiled integrator, summed),
+  ``wall_over_integration``, ``kernel_share`` (:mod:`.endtoend`);
+- ``study_grid``: a 64-case bow grid of 0.3 s cases through the study runner on one worker
+  and on all cores: ``overhead_per_case`` (cost beyond the kernel over the kernel time) and
+  ``speedup`` (:mod:`.endtoend`);
+- ``roofline``: for ``paper`` and ``paper-fe``, ``ns_per_rhs`` against ``roofline_ns`` (the
+  flops and bytes of one evaluation at the measured peak of one core) and their ``ratio``
+  (:mod:`.roofline`).
 
 ``--quick`` shortens every span (for the tests), keeping the structure.
 """
@@ -278,13 +287,33 @@ def machine() -> dict:
     }
 
 
+def _paper_study(quick: bool = False) -> dict:
+    from .endtoend import paper_study
+
+    return paper_study(quick)
+
+
+def _study_grid(quick: bool = False) -> dict:
+    from .endtoend import study_grid
+
+    return study_grid(quick)
+
+
+def _roofline(quick: bool = False) -> dict:
+    from .roofline import run as roofline_run
+
+    return roofline_run(quick)
+
+
 def run(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     """Run every benchmark; return the JSON-ready dictionary."""
     out: dict = {"quick": quick, "machine": machine()}
     steps = (("single_case", "single case", single_case),
              ("single_case_fe", "single case, beam shafts", single_case_fe),
              ("baseline", "baseline (NumPy + SciPy DOP853)", baseline), ("sweep", "sweep", sweep),
-             ("memory", "memory", memory), ("startup", "start-up", startup))  # fmt: skip
+             ("memory", "memory", memory), ("startup", "start-up", startup),
+             ("paper_study", "paper study, end to end", _paper_study), ("study_grid", "64-case bow grid", _study_grid),
+             ("roofline", "roofline of one right-hand side", _roofline))  # fmt: skip
     for key, label, bench in steps:
         log(f"{label} ...")
         out[key] = bench(quick)
@@ -313,6 +342,20 @@ def report(res: dict) -> str:
         f"{mem['long_run_peak_mb']:.0f} MB",
         f"start-up      warm cache {st['warm_s']:.2f} s, cold cache {st['cold_s']:.2f} s",
     ]
+    ps, gr_, rf = res.get("paper_study"), res.get("study_grid"), res.get("roofline")
+    if ps:
+        lines.append(f"paper study   {ps['wall_s']:.2f} s wall (gearrotor paper, {ps['cases']} cases of "
+                     f"{ps['simulated_s_per_case']:.3g} s, {ps['workers']} workers); integration {ps['integration_s']:.2f} s, "
+                     f"wall / integration {ps['wall_over_integration']:.2f}, kernel share {ps['kernel_share']:.0%}")
+    if gr_:
+        lines.append(f"bow grid      {gr_['cases']} cases of {gr_['simulated_s_per_case']:.3g} s: per-case overhead "
+                     f"{gr_['overhead_per_case']:.1%} of the kernel time (one worker), speed-up "
+                     f"{gr_['speedup']:.2f}x on {gr_['workers']} workers")
+    if rf:
+        for name, r in rf.items():
+            lines.append(f"roofline      {name}: {r['ns_per_rhs']:.0f} ns per RHS, roofline {r['roofline_ns']:.0f} ns "
+                         f"({r['flops']:.0f} flop, {r['bytes'] / 1e3:.1f} kB; peak {r['peak_flops'] / 1e9:.1f} Gflop/s, "
+                         f"{r['bandwidth_bytes_per_s'] / 1e9:.0f} GB/s): {r['ratio']:.1f}x from the limit")
     return "\n".join(lines)
 
 

@@ -121,6 +121,7 @@ def static_parts(system: "System", asm: "Assembly", options: "SimulationOptions"
         "solver": stats.get("method", ""),
         "dt": float(stats.get("dt") or 0.0),
         "rhs_evaluations": int(stats.get("rhs_evaluations", 0)),
+        "kernel_s": float(stats.get("kernel_s", 0.0)),
         "transient": options.transient,
     }
     if any(m.kinematics == "paper" for m in system.meshes):
