@@ -78,14 +78,20 @@ def execute(func: Callable[["Case"], Any], case: "Case") -> _Outcome:
         return _Outcome(FAILED, {}, None, message, traceback.format_exc(), time.perf_counter() - t0, worker)
 
 
+_CONTROLLER: list = []
+
+
 def _one_blas_thread():
     """While a case runs, BLAS (the eigenvalues of the default step) uses one thread: the
-    parallelism is across cases, and N workers with N BLAS threads each would fight for the cores."""
+    parallelism is across cases, and N workers with N BLAS threads each would fight for the cores.
+    (The controller, which finds the loaded BLAS libraries, is made once per process.)"""
     try:
-        from threadpoolctl import threadpool_limits
+        from threadpoolctl import ThreadpoolController
     except ImportError:  # pragma: no cover - a dependency; without it, no limit
         return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
+    if not _CONTROLLER:
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0].limit(limits=1, user_api="blas")
 
 
 # ---------------------------------------------------------------------- back-ends
