@@ -185,7 +185,9 @@ def estimate(sim: "Simulation", streamed: bool = True) -> Estimate:
         dt = sim.dt if opt.solver.method == "rk4" else opt.sample_dt / 4
         steps = total / dt
         wall = setup + steps * n * step_cost()
-    chunk = max(1.0, round(0.005 / opt.sample_dt))
+    from .simulation import chunk_samples
+
+    chunk = float(chunk_samples(opt.sample_dt))
     memory = per_sample * (min(chunk, samples) if streamed else samples)
     disk = per_sample * samples if streamed else 0.0
     return Estimate(steps, samples, dt, memory, disk, setup, wall, n)

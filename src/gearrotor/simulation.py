@@ -40,6 +40,17 @@ def _healthy(system: System, with_speed: bool) -> System:
     return replace(system, bows=(), eccentricities=(), name="", drive=d)
 
 
+#: Simulated time per call of the compiled solver (s): the granularity of the progress bar and
+#: of a store's writes; each call costs the dispatch of its arguments (about 0.3 ms).
+CHUNK_S = 0.02
+
+
+def chunk_samples(sample_dt: float, nper: int = 1) -> int:
+    """Samples per call of the compiled solver: about :data:`CHUNK_S`, a whole number of steps
+    (``nper`` samples per step), so that the step grid does not depend on the chunks."""
+    return nper * max(1, int(round(CHUNK_S / (sample_dt * nper))))
+
+
 @dataclass
 class RunOutput:
     """Raw arrays of a run (SI), before they become a :class:`~gearrotor.results.Result`."""
@@ -160,7 +171,7 @@ class Simulation:
 
         n_rec = opt.n_samples
         n_tr = int(round(opt.transient / opt.sample_dt))
-        chunk = max(1, int(round(0.005 / opt.sample_dt)))
+        chunk = chunk_samples(opt.sample_dt, nper)
         n_buf = min(chunk, n_rec) if sink is not None else n_rec
         out_q = np.empty((n_buf, nd))
         out_qd = np.empty((n_buf, nd)) if opt.with_velocity else np.empty((0, nd))

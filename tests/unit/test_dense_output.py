@@ -82,3 +82,12 @@ def test_a_last_step_shorter_than_the_others():
     b = gr.simulate(BOWED, transient=0.0, duration=0.001, sample_dt=3e-6, solver=gr.SolverOptions(dt=3e-6))
     assert a.ds.sizes["time"] == 333
     np.testing.assert_allclose(a.ds.dte.values, b.ds.dte.values, rtol=0, atol=2e-3 * float(np.ptp(b.ds.dte.values)))
+
+
+def test_the_record_does_not_depend_on_how_the_run_is_chunked():
+    """A progress bar makes the run call the solver in shorter chunks; the numbers are the same."""
+    opts = gr.SimulationOptions(transient=0.0103, duration=0.0121, sample_dt=2.5e-6)
+    sim = gr.Simulation(BOWED, opts)
+    quiet, shown = sim.run(), sim.run(progress=lambda dt: None)
+    np.testing.assert_array_equal(quiet.mesh, shown.mesh)
+    np.testing.assert_array_equal(quiet.y_end, shown.y_end)
