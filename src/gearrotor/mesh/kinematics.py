@@ -15,37 +15,19 @@ from numba import njit
 
 from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
 
-KINEMATICS_CODE = {"involute": 0, "paper": 1, "linear": 2}
-
-# float parameters of a mesh
-MF_RBA, MF_RBB, MF_L0, MF_GAMMA0, MF_ALPHA0, MF_B0, MF_ZA, MF_EPS = 0, 1, 2, 3, 4, 5, 6, 7
-MF_KS, MF_KD, MF_CS, MF_CD, MF_S0, MF_SIGMA, MF_R, MF_INV0, MF_KMEAN, MF_CMEAN = range(8, 18)
-MF_N0X, MF_N0Y = 18, 19  # fixed line of action of the `linear` kinematics
-MF_NES = 20  # number of harmonics of the static transmission error
-MF_ES = 21  # static transmission error: amplitude, phase of mesh harmonics 1..N_ES
-N_ES = 8
-# tabulated stiffness (models other than rectangular, gearrotor.mesh.stiffness): the number of
-# points (0: rectangular k_single / k_double), then k(j/n) (N/m) and c(j/n) (N s/m), j < n
-MF_NTAB = MF_ES + 2 * N_ES
-MF_TAB = MF_NTAB + 1
-N_TAB = 512
-MF_NESTAB = MF_TAB + 2 * N_TAB  # number of points of a tabulated static transmission error
-MF_ESTAB = MF_NESTAB + 1  # e_s at s = j / n, j = 0..n-1 (periodic)
-N_ESTAB = 256
-N_MF = MF_ESTAB + N_ESTAB
+# the plain constants (codes, parameter and output columns) live in .layout, importable without numba
+from .layout import (  # noqa: F401  (re-exported: the names of this module)
+    KINEMATICS_CODE,
+    MF_ALPHA0, MF_B0, MF_CD, MF_CMEAN, MF_CS, MF_EPS, MF_ES, MF_ESTAB, MF_GAMMA0, MF_INV0, MF_KD, MF_KMEAN,
+    MF_KS, MF_L0, MF_N0X, MF_N0Y, MF_NES, MF_NESTAB, MF_NTAB, MF_R, MF_RBA, MF_RBB, MF_S0, MF_SIGMA, MF_TAB,
+    MF_ZA, N_ES, N_ESTAB, N_MF, N_TAB,
+    MI_KIN, MI_NODE_A, MI_NODE_B, N_MI,
+    MODE_AUTO, MODE_DOUBLE, MODE_SINGLE,
+    MO_ALPHA, MO_B, MO_CONTACT, MO_DTE, MO_DTED, MO_F, MO_K, MO_L, MO_NX, MO_NY, MO_S, MO_TE, N_MO,
+)  # fmt: skip
 
 # node columns used here (see gearrotor.dynamics.assembly)
 _NF_OMEGA, _NF_ALPHA = 6, 11
-# int parameters of a mesh
-MI_NODE_A, MI_NODE_B, MI_KIN = 0, 1, 2
-N_MI = 3
-
-# stiffness modes (mesh_eval's ``mode``): decided by the mesh position, or imposed
-MODE_AUTO, MODE_SINGLE, MODE_DOUBLE = -1, 0, 1
-
-# outputs of mesh_eval
-MO_DTE, MO_TE, MO_B, MO_F, MO_K, MO_CONTACT, MO_L, MO_ALPHA, MO_S, MO_NX, MO_NY, MO_DTED = range(12)
-N_MO = 12
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)

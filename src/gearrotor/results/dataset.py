@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import xarray as xr
 
-from ..mesh import kinematics as mk
+from ..mesh import layout as mk
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..dynamics.assembly import Assembly

@@ -1,0 +1,37 @@
+"""The layout of a mesh's parameter rows and outputs, and the codes of the kinematics and modes.
+
+Plain constants of :mod:`.kinematics` (which re-exports them), importable without numba: the
+model, the result layout (:mod:`gearrotor.results.dataset`) and the analyses read them. The
+compiled code (njit) reads these constants, so this module is part of the kernel cache key
+(:mod:`gearrotor._jit`).
+"""
+
+KINEMATICS_CODE = {"involute": 0, "paper": 1, "linear": 2}
+
+# float parameters of a mesh
+MF_RBA, MF_RBB, MF_L0, MF_GAMMA0, MF_ALPHA0, MF_B0, MF_ZA, MF_EPS = 0, 1, 2, 3, 4, 5, 6, 7
+MF_KS, MF_KD, MF_CS, MF_CD, MF_S0, MF_SIGMA, MF_R, MF_INV0, MF_KMEAN, MF_CMEAN = range(8, 18)
+MF_N0X, MF_N0Y = 18, 19  # fixed line of action of the `linear` kinematics
+MF_NES = 20  # number of harmonics of the static transmission error
+MF_ES = 21  # static transmission error: amplitude, phase of mesh harmonics 1..N_ES
+N_ES = 8
+# tabulated stiffness (models other than rectangular, gearrotor.mesh.stiffness): the number of
+# points (0: rectangular k_single / k_double), then k(j/n) (N/m) and c(j/n) (N s/m), j < n
+MF_NTAB = MF_ES + 2 * N_ES
+MF_TAB = MF_NTAB + 1
+N_TAB = 512
+MF_NESTAB = MF_TAB + 2 * N_TAB  # number of points of a tabulated static transmission error
+MF_ESTAB = MF_NESTAB + 1  # e_s at s = j / n, j = 0..n-1 (periodic)
+N_ESTAB = 256
+N_MF = MF_ESTAB + N_ESTAB
+
+# int parameters of a mesh
+MI_NODE_A, MI_NODE_B, MI_KIN = 0, 1, 2
+N_MI = 3
+
+# stiffness modes (mesh_eval's ``mode``): decided by the mesh position, or imposed
+MODE_AUTO, MODE_SINGLE, MODE_DOUBLE = -1, 0, 1
+
+# outputs of mesh_eval
+MO_DTE, MO_TE, MO_B, MO_F, MO_K, MO_CONTACT, MO_L, MO_ALPHA, MO_S, MO_NX, MO_NY, MO_DTED = range(12)
+N_MO = 12
