@@ -14,23 +14,48 @@ Campbell diagram, spectra, Poincaré sections, indicators), :mod:`gearrotor.stud
 :mod:`gearrotor.plot`.
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
 from ._version import __version__
 from .errors import ConfigError, GearRotorError, SimulationError
 from .model import presets
 from .model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Material, Mesh, Shaft, rpm
 from .model.system import System
-from .results import Result, load
-from .simulation import Simulation, SimulationOptions, simulate
+from .options import SimulationOptions
 from .solvers.base import SolverOptions
+
+if TYPE_CHECKING:  # pragma: no cover - what the lazy names below resolve to, for type checkers and editors
+    from . import analysis, studies
+    from .results import Result, load
+    from .simulation import Simulation, simulate
+
+#: Names imported on first use (start-up time: numba, xarray, pandas, scipy, ...): name -> module.
+_LAZY = {"Result": ".results", "load": ".results", "Simulation": ".simulation", "simulate": ".simulation"}
+#: Sub-packages and modules imported on first use (``gr.analysis``, ``gr.results``, ...).
+_LAZY_MODULES = ("analysis", "studies", "results", "simulation", "dynamics", "fe", "_jit", "_memo")
 
 
 def __getattr__(name: str):
-    """The sub-packages ``analysis`` and ``studies`` are imported on first use (start-up time)."""
-    if name in ("analysis", "studies"):
-        import importlib
+    """Import the names of :data:`_LAZY` and the modules of :data:`_LAZY_MODULES` on first use (PEP 562).
 
+    ``import gearrotor`` thereby loads only the description of a system; the engine (numba),
+    the results (xarray) and the analyses come with the first use of a name that needs them.
+    """
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    if name in _LAZY_MODULES:
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'gearrotor' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    """The module's names, the lazy ones included."""
+    return sorted(set(globals()) | set(__all__) | set(_LAZY_MODULES))
 
 
 __all__ = [
