@@ -23,9 +23,8 @@ from ._cli_guard import Terminated, load_result, one_line, run_limits, show_warn
 from ._cli_guard import terminate_as_interrupt
 from .errors import ConfigError, GearRotorError, SimulationError
 from .model.elements import KINEMATICS
-from .model.presets import PAPER_CASES, PRESETS
-from .simulation import SimulationOptions
-from .studies.paper import PAPER_SAMPLE_DT
+from .model.presets import PAPER_CASES, PAPER_SAMPLE_DT, PRESETS
+from .options import SimulationOptions
 from ._cli_util import _load_config, _out_option, _read, _ready_out
 
 _DEFAULT = SimulationOptions()

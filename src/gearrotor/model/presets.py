@@ -29,6 +29,13 @@ PAPER_CASES: dict[str, dict[str, float]] = {
     "both-0.01mm": {"pinion_shaft": 0.01e-3, "gear_shaft": 0.01e-3},
 }
 
+#: Output interval of the paper study (s): 5 us, to resolve the DTE peaks as the reference's
+#: 2.5 us does (peak-to-peak within 0.1 %), with half its file size. The default of
+#: :func:`gearrotor.studies.run_paper_study` (:data:`gearrotor.studies.paper.PAPER_SAMPLE_DT`,
+#: the same value) and of ``gearrotor paper --sample-dt``, here so that the command line reads
+#: it without importing the engine.
+PAPER_SAMPLE_DT = 5e-6
+
 
 def paper(kinematics: str = "involute", bow: dict[str, float] | None = None) -> System:
     """The paper's 20-node, 60-DOF gear rotor system (docs/model.md §11).
