@@ -1,0 +1,168 @@
+"""Start-up: ``import gearrotor``, a preset and the CLI's help load no heavy library.
+
+Each check runs in a fresh interpreter (``sys.modules`` of this test process holds everything
+the other tests imported). Nothing here is timed: ``gearrotor bench`` measures the start-up.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import gearrotor
+import gearrotor as gr
+
+#: The libraries that ``import gearrotor``, building a system and the CLI's help must not load.
+HEAVY = ("numba", "xarray", "pandas", "matplotlib", "dask", "pint", "scipy", "netCDF4", "tqdm")
+
+_SRC = str(Path(gearrotor.__file__).resolve().parent.parent)
+
+_REPORT = f"""
+import json, sys
+heavy = {HEAVY!r}
+print(json.dumps(sorted({{m.split('.')[0] for m in sys.modules}} & set(heavy))))
+"""
+
+
+def _fresh(code: str) -> list[str]:
+    """Run ``code`` in a fresh interpreter (this checkout's gearrotor); the heavy libraries it loaded."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([_SRC] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    proc = subprocess.run([sys.executable, "-c", code + _REPORT], capture_output=True, text=True, env=env,
+                          timeout=120)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_import_gearrotor_loads_no_heavy_library():
+    assert _fresh("import gearrotor") == []
+
+
+def test_the_model_layer_loads_no_heavy_library():
+    code = """
+import gearrotor as gr
+import gearrotor.config, gearrotor.errors, gearrotor.options, gearrotor.solvers.base
+import gearrotor.model.elements, gearrotor.model.system, gearrotor.model.presets
+from gearrotor.config import dumps, loads
+from gearrotor.model.plausibility import check_plausibility
+system = gr.presets.paper(bow={"pinion_shaft": 0.05e-3}).validate()
+gr.presets.preset("paper-fe").validate()
+check_plausibility(system)
+system2, options = loads(dumps(system, gr.SimulationOptions()))
+assert system2.validate().meshes == system.meshes
+"""
+    assert _fresh(code) == []
+
+
+def test_cli_help_loads_no_heavy_library():
+    code = """
+from click.testing import CliRunner
+from gearrotor.cli import main
+runner = CliRunner()
+for args in ([], ["--help"], ["--version"], *([name, "--help"] for name in main.commands)):
+    res = runner.invoke(main, args)
+    assert res.exit_code in (0, 2), (args, res.output)
+    assert "Usage" in res.output or "gearrotor" in res.output, (args, res.output)
+assert {"paper", "simulate", "config", "info", "bench", "sweep", "modes", "campbell", "stiffness"} <= set(main.commands)
+"""
+    assert _fresh(code) == []
+
+
+def test_python_m_cli_help_loads_no_heavy_library():
+    code = """
+import runpy, sys
+sys.argv = ["gearrotor", "paper", "--help"]
+try:
+    runpy.run_module("gearrotor.cli", run_name="__main__")
+except SystemExit as exc:
+    assert exc.code in (0, None), exc.code
+"""
+    assert _fresh(code) == []
+
+
+def test_lazy_names_resolve_to_the_real_objects_in_a_fresh_process():
+    code = """
+import gearrotor as gr
+got = {name: getattr(gr, name) for name in ("simulate", "Simulation", "Result", "load", "analysis", "studies")}
+import gearrotor.analysis, gearrotor.results, gearrotor.simulation, gearrotor.studies
+assert got["simulate"] is gearrotor.simulation.simulate
+assert got["Simulation"] is gearrotor.simulation.Simulation
+assert got["Result"] is gearrotor.results.Result
+assert got["load"] is gearrotor.results.load
+assert got["analysis"] is gearrotor.analysis and got["studies"] is gearrotor.studies
+assert gr.SimulationOptions is gearrotor.simulation.SimulationOptions
+"""
+    assert "numba" in _fresh(code)  # the engine came with the first use of its names
+
+
+def test_lazy_names_are_the_real_objects():
+    import gearrotor.analysis
+    import gearrotor.results
+    import gearrotor.simulation
+    import gearrotor.studies
+
+    assert gr.simulate is gearrotor.simulation.simulate
+    assert gr.Simulation is gearrotor.simulation.Simulation
+    assert gr.SimulationOptions is gearrotor.simulation.SimulationOptions
+    assert gr.Result is gearrotor.results.Result
+    assert gr.load is gearrotor.results.load
+    assert gr.analysis is gearrotor.analysis
+    assert gr.studies is gearrotor.studies
+    assert gr.results is gearrotor.results and gr.simulation is gearrotor.simulation
+
+
+def test_unknown_attribute_raises_attribute_error():
+    with pytest.raises(AttributeError, match=r"^module 'gearrotor' has no attribute 'no_such_name'$"):
+        gr.no_such_name  # noqa: B018
+    assert not hasattr(gr, "no_such_name")
+
+
+def test_dir_and_all_list_the_lazy_names():
+    names = dir(gr)
+    for name in ("simulate", "Simulation", "Result", "load", "analysis", "studies", "presets", "System",
+                 "SimulationOptions", "SolverOptions", "__version__", "ConfigError", "rpm"):  # fmt: skip
+        assert name in names
+        assert name in gr.__all__
+    assert len(set(gr.__all__)) == len(gr.__all__)
+
+
+def test_star_import_gives_every_public_name():
+    namespace: dict = {}
+    exec("from gearrotor import *", namespace)
+    for name in gr.__all__:
+        assert namespace[name] is getattr(gr, name)
+
+
+def test_mesh_constants_are_shared_by_the_kernel_module():
+    from gearrotor.mesh import kinematics, layout
+
+    names = [n for n in vars(layout) if n.isupper()]
+    assert "KINEMATICS_CODE" in names and "MODE_AUTO" in names and "N_MF" in names
+    for name in names:
+        assert getattr(kinematics, name) is getattr(layout, name), name
+
+
+def test_the_mesh_layout_is_part_of_the_kernel_cache_key(tmp_path):
+    import shutil
+
+    from gearrotor import _jit
+
+    pkg = Path(gearrotor.__file__).parent
+    for sub in _jit.KERNEL_PACKAGES:
+        shutil.copytree(pkg / sub, tmp_path / sub, ignore=shutil.ignore_patterns("__pycache__"))
+    before = _jit.source_hash(tmp_path)
+    with open(tmp_path / "mesh" / "layout.py", "a") as f:
+        f.write("\nN_TAB = 1024\n")
+    assert _jit.source_hash(tmp_path) != before
+
+
+def test_paper_sample_dt_is_the_study_default():
+    from gearrotor.model.presets import PAPER_SAMPLE_DT
+    from gearrotor.studies import paper
+
+    assert paper.PAPER_SAMPLE_DT == PAPER_SAMPLE_DT
