@@ -232,7 +232,9 @@ def memory(quick: bool = False) -> dict:
 
 
 def startup(quick: bool = False) -> dict:
-    """Wall time of ``gearrotor simulate`` on a short case, fresh processes, warm and cold cache."""
+    """Wall time of ``gearrotor simulate`` on a short case, fresh processes, warm and cold cache;
+    and of ``import gearrotor`` (``import_s``) and ``gearrotor --help`` (``help_s``), best of 3
+    fresh processes each."""
     from ..config import dumps
 
     span = SPANS[quick]["startup"]
@@ -250,7 +252,19 @@ def startup(quick: bool = False) -> dict:
         cold = timed(cold_env)
         warm_after_cold = timed(cold_env)  # the cache the cold run filled
         warm = timed(dict(os.environ))
-    return {"warm_s": min(warm, warm_after_cold), "cold_s": cold, "simulated_s": 2 * span}
+
+    def best_of_3(cmd: list[str]) -> float:
+        times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True)
+            times.append(time.perf_counter() - t0)
+        return min(times)
+
+    import_s = best_of_3([sys.executable, "-c", "import gearrotor"])
+    help_s = best_of_3([sys.executable, "-m", "gearrotor.cli", "--help"])
+    return {"warm_s": min(warm, warm_after_cold), "cold_s": cold, "simulated_s": 2 * span, "import_s": import_s,
+            "help_s": help_s}  # fmt: skip
 
 
 def machine() -> dict:
@@ -311,7 +325,8 @@ def report(res: dict) -> str:
         f"speed-up {sw['speedup']:.2f}x over one core",
         f"memory        single case {mem['case_peak_mb']:.0f} MB, {mem['long_run_s']:.3g} s streamed run "
         f"{mem['long_run_peak_mb']:.0f} MB",
-        f"start-up      warm cache {st['warm_s']:.2f} s, cold cache {st['cold_s']:.2f} s",
+        f"start-up      warm cache {st['warm_s']:.2f} s, cold cache {st['cold_s']:.2f} s, import {st['import_s']:.2f} s, "
+        f"--help {st['help_s']:.2f} s",
     ]
     return "\n".join(lines)
 
