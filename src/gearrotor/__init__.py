@@ -36,6 +36,9 @@ if TYPE_CHECKING:  # pragma: no cover - what the lazy names below resolve to, fo
 _LAZY = {"Result": ".results", "load": ".results", "Simulation": ".simulation", "simulate": ".simulation"}
 #: Sub-packages and modules imported on first use (``gr.analysis``, ``gr.results``, ...).
 _LAZY_MODULES = ("analysis", "studies", "results", "simulation", "dynamics", "fe", "_jit", "_memo")
+#: What the first use of the engine imports, all of it, as ``import gearrotor`` once did (so that
+#: e.g. ``gr.dynamics.assembly`` and ``gr.results.signal`` are there as before).
+_ENGINE = (".simulation", ".results")
 
 
 def __getattr__(name: str):
@@ -49,6 +52,9 @@ def __getattr__(name: str):
         globals()[name] = value
         return value
     if name in _LAZY_MODULES:
+        if name in ("results", "simulation", "dynamics", "fe"):  # not _jit: ``from .. import _jit`` in the engine
+            for module in _ENGINE:
+                importlib.import_module(module, __name__)
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'gearrotor' has no attribute {name!r}")
 

@@ -24,13 +24,14 @@ _SRC = str(Path(gearrotor.__file__).resolve().parent.parent)
 
 _REPORT = f"""
 import json, sys
-heavy = {HEAVY!r}
+heavy = {HEAVY + ("numpy",)!r}
 print(json.dumps(sorted({{m.split('.')[0] for m in sys.modules}} & set(heavy))))
 """
 
 
 def _fresh(code: str) -> list[str]:
-    """Run ``code`` in a fresh interpreter (this checkout's gearrotor); the heavy libraries it loaded."""
+    """Run ``code`` in a fresh interpreter (this checkout's gearrotor); the heavy libraries (and
+    NumPy) it loaded."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([_SRC] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
     proc = subprocess.run([sys.executable, "-c", code + _REPORT], capture_output=True, text=True, env=env,
@@ -40,7 +41,7 @@ def _fresh(code: str) -> list[str]:
 
 
 def test_import_gearrotor_loads_no_heavy_library():
-    assert _fresh("import gearrotor") == []
+    assert _fresh("import gearrotor") == []  # not even NumPy: the stiffness models import it on first use
 
 
 def test_the_model_layer_loads_no_heavy_library():
@@ -56,7 +57,7 @@ check_plausibility(system)
 system2, options = loads(dumps(system, gr.SimulationOptions()))
 assert system2.validate().meshes == system.meshes
 """
-    assert _fresh(code) == []
+    assert set(_fresh(code)) <= {"numpy"}
 
 
 def test_cli_help_loads_no_heavy_library():
@@ -70,7 +71,7 @@ for args in ([], ["--help"], ["--version"], *([name, "--help"] for name in main.
     assert "Usage" in res.output or "gearrotor" in res.output, (args, res.output)
 assert {"paper", "simulate", "config", "info", "bench", "sweep", "modes", "campbell", "stiffness"} <= set(main.commands)
 """
-    assert _fresh(code) == []
+    assert _fresh(code) == []  # NumPy neither
 
 
 def test_python_m_cli_help_loads_no_heavy_library():
@@ -98,6 +99,27 @@ assert got["analysis"] is gearrotor.analysis and got["studies"] is gearrotor.stu
 assert gr.SimulationOptions is gearrotor.simulation.SimulationOptions
 """
     assert "numba" in _fresh(code)  # the engine came with the first use of its names
+
+
+def test_submodules_once_loaded_by_import_gearrotor_are_still_attributes():
+    code = """
+import gearrotor as gr
+assert gr.mesh.stiffness.TABLE_POINTS == gr.mesh.layout.TABLE_POINTS == 512
+assert gr.model.bow.__name__ == "gearrotor.model.bow"
+assert gr.dynamics.assembly.__name__ == "gearrotor.dynamics.assembly"
+assert gr.fe.analysis.__name__ == "gearrotor.fe.analysis"
+assert gr.results.signal.__name__ == "gearrotor.results.signal"
+assert gr.mesh.kinematics.MODE_AUTO == gr.mesh.layout.MODE_AUTO
+assert gr._jit.CACHE_DIR is not None
+for module, name in ((gr.mesh, "nope"), (gr.model, "nope")):
+    try:
+        getattr(module, name)
+    except AttributeError as exc:
+        assert str(exc) == f"module {module.__name__!r} has no attribute 'nope'", exc
+    else:
+        raise AssertionError(name)
+"""
+    assert "numba" in _fresh(code)
 
 
 def test_lazy_names_are_the_real_objects():
@@ -141,7 +163,7 @@ def test_star_import_gives_every_public_name():
 def test_mesh_constants_are_shared_by_the_kernel_module():
     from gearrotor.mesh import kinematics, layout
 
-    names = [n for n in vars(layout) if n.isupper()]
+    names = [n for n in vars(layout) if n.isupper() and n != "TABLE_POINTS"]  # that one: mesh.stiffness
     assert "KINEMATICS_CODE" in names and "MODE_AUTO" in names and "N_MF" in names
     for name in names:
         assert getattr(kinematics, name) is getattr(layout, name), name

@@ -20,6 +20,9 @@ N_ES = 8
 MF_NTAB = MF_ES + 2 * N_ES
 MF_TAB = MF_NTAB + 1
 N_TAB = 512
+#: Points of the periodic table of k(s) that the compiled kernel interpolates (the default
+#: sampling of :mod:`gearrotor.mesh.stiffness`, which re-exports it).
+TABLE_POINTS = 512
 MF_NESTAB = MF_TAB + 2 * N_TAB  # number of points of a tabulated static transmission error
 MF_ESTAB = MF_NESTAB + 1  # e_s at s = j / n, j = 0..n-1 (periodic)
 N_ESTAB = 256

@@ -14,10 +14,7 @@ import math
 import warnings
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from ..errors import ConfigError
-from ..mesh.stiffness import PotentialEnergy, StiffnessModel
 from .elements import RADIUS_TYPES, SHEAR_COEFFICIENTS, TORSION_MASSES, Gear, Mesh
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -69,6 +66,8 @@ def _check_torque_balance(sys: "System") -> None:
 
 def validate_stiffness(sys: "System", m: Mesh, p: str) -> None:
     """A mesh with a stiffness model other than the default rectangular wave."""
+    from ..mesh.stiffness import StiffnessModel
+
     model = m.stiffness
     if not isinstance(model, StiffnessModel):
         raise ConfigError(f"{p}.stiffness", f"expected a model of gearrotor.mesh.stiffness, got {model!r}")
@@ -84,6 +83,10 @@ def validate_stiffness(sys: "System", m: Mesh, p: str) -> None:
 
 def validate_stiffness_curve(sys: "System", m: Mesh, p: str) -> None:
     """The checks of a stiffness model that need the gear pair (after the mesh's own checks)."""
+    import numpy as np
+
+    from ..mesh.stiffness import PotentialEnergy
+
     model = m.stiffness
     if isinstance(model, PotentialEnergy) and m.contact_ratio is not None:
         raise ConfigError(

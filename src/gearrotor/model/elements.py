@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ..mesh import geometry
-from ..mesh.stiffness import Rectangular, StiffnessModel
+
+if TYPE_CHECKING:  # pragma: no cover - the stiffness models (NumPy) are imported where a mesh uses them
+    from ..mesh.stiffness import StiffnessModel
 
 
 @dataclass(frozen=True)
@@ -336,6 +339,10 @@ class Mesh:
 
     def __post_init__(self):
         s = self.stiffness
+        if s is None:
+            return
+        from ..mesh.stiffness import Rectangular
+
         if isinstance(s, Rectangular) and self.k_single is None and self.k_double is None:
             object.__setattr__(self, "k_single", s.k_single)
             object.__setattr__(self, "k_double", s.k_double)
@@ -344,6 +351,8 @@ class Mesh:
     @property
     def stiffness_model(self) -> StiffnessModel:
         """The stiffness model: ``stiffness``, or the rectangular wave of k_single, k_double."""
+        from ..mesh.stiffness import Rectangular
+
         return Rectangular(self.k_single, self.k_double) if self.stiffness is None else self.stiffness
 
     def mean_stiffness(self, contact_ratio: float) -> float:

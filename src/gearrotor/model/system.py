@@ -13,16 +13,20 @@ import math
 from collections import deque
 from dataclasses import dataclass, replace
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 
 from ..errors import ConfigError
 from ..mesh import geometry
-from ..mesh.stiffness import TABLE_POINTS, PairGeometry, StiffnessCurve
+from ..mesh.layout import TABLE_POINTS
 from .checks import check_consistency, check_modules, check_options
 from .checks import validate_stiffness as _validate_stiffness
 from .checks import validate_stiffness_curve as _validate_stiffness_curve
 from . import elements as el
 from .elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Mesh, Shaft
+
+if TYPE_CHECKING:  # pragma: no cover - the stiffness models (NumPy) are imported where they are used
+    from ..mesh.stiffness import PairGeometry, StiffnessCurve
 
 
 @dataclass(frozen=True)
@@ -183,6 +187,8 @@ class System:
             shaft, j = self.shafts[i], g.node - self.shaft_first_node[i]
             dia = [shaft.outer_diameters[k] for k in (j - 1, j) if 0 <= k < len(shaft.outer_diameters)]
             return shaft.material.youngs_modulus, max(dia)
+
+        from ..mesh.stiffness import PairGeometry
 
         (ea, da), (eb, db) = shaft_of(ga), shaft_of(gb)
         return PairGeometry(ga.teeth, gb.teeth, ga.module, ga.pressure_angle, min(ga.face_width, gb.face_width),

@@ -14,14 +14,15 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 
 from ...errors import ConfigError
+from ..layout import TABLE_POINTS
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
 #: Names of the models, as written in a configuration (``[[mesh]] stiffness = ...``).
 STIFFNESS_MODELS = ("rectangular", "fourier", "table", "iso6336", "potential-energy")
-#: Points of the periodic table of k(s) that the compiled kernel interpolates.
-TABLE_POINTS = 512
+# TABLE_POINTS, the points of the periodic table of k(s) that the compiled kernel interpolates,
+# is defined in gearrotor.mesh.layout (importable without NumPy) and re-exported here.
 #: ISO 6336-1 waves.
 ISO_WAVES = ("rectangular", "smooth")
 
