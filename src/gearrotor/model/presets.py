@@ -30,10 +30,10 @@ PAPER_CASES: dict[str, dict[str, float]] = {
 }
 
 #: Output interval of the paper study (s): 5 us, to resolve the DTE peaks as the reference's
-#: 2.5 us does (peak-to-peak within 0.1 %), with half its file size. The default of
-#: :func:`gearrotor.studies.run_paper_study` (:data:`gearrotor.studies.paper.PAPER_SAMPLE_DT`,
-#: the same value) and of ``gearrotor paper --sample-dt``, here so that the command line reads
-#: it without importing the engine.
+#: 2.5 us does (peak-to-peak within 0.1 %), with half its file size (the step stays the
+#: default one: the samples between steps come from the dense output). The default of
+#: :func:`gearrotor.studies.run_paper_study` and of ``gearrotor paper --sample-dt``, here so
+#: that the command line reads it without importing the engine.
 PAPER_SAMPLE_DT = 5e-6
 
 

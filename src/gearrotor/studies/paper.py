@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Callable, Sequence
 from ..errors import ConfigError
 from ..model.elements import KINEMATICS
 from ..model.presets import PAPER_CASES, paper
+from ..model.presets import PAPER_SAMPLE_DT as _PAPER_SAMPLE_DT
 from ..model.system import System
 from ..results.io import atomic_path
 from ..simulation import SimulationOptions, simulate
@@ -89,9 +90,8 @@ def paper_case(case: str, kinematics: str = "involute") -> System:
     return replace(paper(kinematics=kinematics, bow=PAPER_CASES[case]), name=f"paper {case}").validate()
 
 
-#: Output interval of the paper study (s): 5 us, to resolve the DTE peaks as the reference's
-#: 2.5 us does (peak-to-peak within 0.1 %), with half its file size.
-PAPER_SAMPLE_DT = 5e-6
+#: Output interval of the paper study (s), :data:`gearrotor.model.presets.PAPER_SAMPLE_DT`.
+PAPER_SAMPLE_DT = _PAPER_SAMPLE_DT
 
 
 #: Shortest simulated time per case (s) for which :func:`run_paper_study` runs the cases in
