@@ -15,12 +15,19 @@ def test_streamed_run_equals_the_in_memory_run(tmp_path):
     path = tmp_path / "run.nc"
     streamed = gr.simulate(system, opts, store=path)
     assert path.is_file()
-    for v in ("dte", "te", "contact", "x", "y", "theta", "bearing_fx", "mesh_force"):
+    for v in ("dte", "te", "contact", "theta", "mesh_force"):
         np.testing.assert_array_equal(streamed.ds[v].values, mem.ds[v].values, err_msg=v)
+    for v in ("x", "y", "bearing_fx"):  # float32 on disk (the layout of Result.save), float64 again on load
+        assert streamed.ds[v].dtype == np.float64
+        np.testing.assert_array_equal(streamed.ds[v].values, np.float32(mem.ds[v].values).astype(float), err_msg=v)
+    saved = gr.load(mem.save(tmp_path / "saved" / "mem.nc"))  # the store writes what save writes
+    for v in mem.ds.data_vars:
+        assert streamed.ds[v].dtype == saved.ds[v].dtype == mem.ds[v].dtype, v
+        np.testing.assert_array_equal(streamed.ds[v].values, saved.ds[v].values, err_msg=v)
     np.testing.assert_array_equal(streamed.time, mem.time)
     assert streamed.summary() == pytest.approx(mem.summary())
     assert streamed.ds.attrs["config"] == mem.ds.attrs["config"]
-    assert [p.name for p in tmp_path.iterdir()] == ["run.nc"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc", "saved"]
 
 
 def test_a_failed_streamed_run_leaves_the_earlier_file(tmp_path):

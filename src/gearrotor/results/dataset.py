@@ -47,6 +47,81 @@ TILT_VARIABLES = {
 }
 
 
+#: Variables written as float32 on disk (:meth:`~gearrotor.results.Result.save` and the
+#: streamed store); :meth:`~gearrotor.results.Result.load` gives them back as float64. Their
+#: float32 rounding (relative 6e-8, e.g. 3e-13 m on a 5 um displacement, 6e-5 N on a 1 kN
+#: bearing load) is far below what any analysis resolves, and none of them is a small
+#: difference of large numbers: the lateral displacements ``x``, ``y``, the tilts ``tilt_x``,
+#: ``tilt_y`` and the bearing loads ``bearing_fx``, ``bearing_fy``. Everything else stays
+#: float64 (docs/model.md §8-9, "Result files"): ``time``; the mesh variables, which are or feed
+#: differences at the 1e-9 m level (``dte``, ``te``, ``backlash``, ``center_distance``,
+#: ``pressure_angle``, ``mesh_position``) or the summary metrics (``mesh_force``,
+#: ``mesh_stiffness``); the rotations ``theta`` (TE-like quantities and the mean speeds are
+#: differences of them, up to 1e3 rad with a speed drift); and the velocities ``*dot``
+#: (recorded only on request, the reference for the differentiated rates).
+FLOAT32_VARIABLES = frozenset({"x", "y", "tilt_x", "tilt_y", "bearing_fx", "bearing_fy"})
+
+
+def compression_level(compress: bool | int) -> int:
+    """The zlib level of ``compress``: ``False``/0 none, ``True`` 1 (the fastest), an int 1..9 itself.
+
+    Raises
+    ------
+    ValueError
+        For anything else.
+    """
+    if isinstance(compress, (bool, np.bool_)):
+        return int(bool(compress))
+    if isinstance(compress, (int, np.integer)) and 0 <= int(compress) <= 9:
+        return int(compress)
+    raise ValueError(f"compress must be True, False or a zlib level 0..9, not {compress!r}")
+
+
+def storage_encoding(name: str, dtype, compress: bool | int = False) -> dict[str, Any]:
+    """netCDF encoding of the time variable ``name`` of dtype ``dtype`` (the layout of result files).
+
+    Floats of :data:`FLOAT32_VARIABLES` get ``dtype="float32"``; with ``compress`` (see
+    :func:`compression_level`) every variable is zlib-compressed with the shuffle filter,
+    which any netCDF-4/HDF5 reader decodes without plug-ins. Keys as
+    :meth:`xarray.Dataset.to_netcdf` takes them.
+    """
+    enc: dict[str, Any] = {}
+    if name in FLOAT32_VARIABLES and np.dtype(dtype).kind == "f":
+        enc["dtype"] = "float32"
+    level = compression_level(compress)
+    if level:
+        enc.update(zlib=True, complevel=level, shuffle=True)
+    return enc
+
+
+def as_float64(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` with its float32 variables as float64 (lazily where they are not loaded yet).
+
+    The inverse of the float32 storage of :data:`FLOAT32_VARIABLES`: the values are the
+    stored float32 values exactly, so analyses see float64 as for an in-memory result.
+    """
+    names = [k for k, v in ds.data_vars.items() if v.dtype == np.float32]
+    if not names:
+        return ds
+    try:
+        from xarray.coding.variables import lazy_elemwise_func
+    except ImportError:  # pragma: no cover - an xarray without it: cast eagerly
+        lazy_elemwise_func = None
+    new = {}
+    for k in names:
+        var = ds.variables[k]
+        if lazy_elemwise_func is None or isinstance(var._data, np.ndarray) or var.chunks is not None:
+            new[k] = var.astype(np.float64)
+        else:
+            data = lazy_elemwise_func(var._data, _to_float64, np.dtype(np.float64))
+            new[k] = xr.Variable(var.dims, data, var.attrs, var.encoding)
+    return ds.assign(new)
+
+
+def _to_float64(a):
+    return np.asarray(a, dtype=np.float64)
+
+
 def _node_columns(values: np.ndarray, dof: np.ndarray, c: int) -> np.ndarray:
     """Column c of every node: a strided view for the standard node-major layout, else a copy."""
     n_nodes = dof.shape[0]

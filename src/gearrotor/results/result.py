@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import xarray as xr
 
-from .dataset import build_dataset
+from .dataset import as_float64, build_dataset, compression_level, storage_encoding
 from .io import atomic_path, write_netcdf
 from .metrics import METRICS, is_steady, summary
 
@@ -85,23 +85,51 @@ class Result:
         return pd.DataFrame(cols, index=pd.Index(self.time, name="time [s]"))
 
     # ------------------------------------------------------------------ files
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write the dataset to netCDF atomically (temporary file, then rename)."""
+    def save(self, path: str | os.PathLike, compress: bool | int = False) -> Path:
+        """Write the dataset to netCDF-4 atomically (temporary file, then rename).
+
+        The layout (docs/model.md §8-9, "Result files") is read by plain
+        :func:`xarray.open_dataset`: every variable and attribute of :attr:`ds`; the time
+        variables stored contiguously, the lateral displacements ``x``, ``y``, the tilts and
+        the bearing loads as float32 (:data:`~gearrotor.results.dataset.FLOAT32_VARIABLES`:
+        relative rounding 6e-8, below anything the analyses resolve), all else as in memory
+        (float64 for ``time``, ``dte``, ``te``, ``theta`` ...). :meth:`load` returns float64.
+
+        Parameters
+        ----------
+        path : path-like
+            The file (its folder is created if missing; an existing file is replaced only
+            once the new one is complete).
+        compress : bool or int
+            ``False`` (default): no compression, the fastest to write and read (the paper
+            study's 72000-sample result, 32 MB: 0.15 s). ``True`` or a zlib level 1..9:
+            zlib with the shuffle filter (a standard HDF5 filter, no plug-in needed), about
+            half the size at several times the write time (level 1: 17 MB, 0.8 s).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+        """
         path = Path(path)
-        enc = {v: {"zlib": True, "complevel": 1} for v in self.ds.data_vars if self.ds[v].ndim >= 1 and "time" in self.ds[v].dims}
+        compression_level(compress)  # refuse a bad value before anything is written
+        enc = {v: storage_encoding(v, self.ds[v].dtype, compress)
+               for v in self.ds.data_vars if self.ds[v].ndim >= 1 and "time" in self.ds[v].dims}  # fmt: skip
         return write_netcdf(self.ds, path, encoding=enc)
 
     @classmethod
     def load(cls, path: str | os.PathLike, lazy: bool = False) -> "Result":
         """Read a result written by :meth:`save` (or streamed by ``simulate(..., store=path)``).
 
-        ``lazy=True`` keeps the file open and reads variables only when used, so that a long
-        record need not fit in memory.
+        The variables stored as float32 are returned as float64 (their stored values
+        exactly), so a loaded result has the dtypes of an in-memory one. ``lazy=True`` keeps
+        the file open and reads variables only when used, so that a long record need not fit
+        in memory.
         """
         if lazy:
-            return cls(xr.open_dataset(path, engine="netcdf4"))
+            return cls(as_float64(xr.open_dataset(path, engine="netcdf4")))
         with xr.open_dataset(path, engine="netcdf4") as ds:
-            return cls(ds.load())
+            return cls(as_float64(ds.load()))
 
     def to_csv(self, path: str | os.PathLike, mesh: int = 0) -> Path:
         """Export the DTE and related mesh variables of mesh ``mesh`` to CSV (atomic write)."""

@@ -4,7 +4,9 @@
 loop: every chunk of samples is appended to the file and the buffers are reused, so a 10 s
 record costs the same memory as a 5 ms one. The file is written under a temporary name and
 renamed when the run has finished; an interrupted or failed run leaves no file behind and
-never replaces an earlier result. The file has the layout of :meth:`Result.save`.
+never replaces an earlier result. The file has the layout of :meth:`Result.save` (float32
+for the variables of :data:`~gearrotor.results.dataset.FLOAT32_VARIABLES`, no compression
+unless asked for), the time variables chunked by the integrator's blocks of samples.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .dataset import static_parts, time_variables
+from .dataset import compression_level, static_parts, storage_encoding, time_variables
 from .drift import drift_attrs, speed_drift
 from .io import _umask
 
@@ -87,12 +89,16 @@ class NetCDFStore:
         Final file name.
     sim : Simulation
         The simulation being run (for the layout and the static variables).
+    compress : bool or int
+        As for :meth:`~gearrotor.results.Result.save`: ``False`` (default) none, ``True`` or a
+        zlib level 1..9 zlib with the shuffle filter.
     """
 
-    def __init__(self, path: str | os.PathLike, sim: "Simulation"):
+    def __init__(self, path: str | os.PathLike, sim: "Simulation", compress: bool | int = False):
         import netCDF4
 
         self.path = Path(path)
+        self.compress = compression_level(compress)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         clean_stale_temporaries(self.path)
         fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.{os.getpid()}.", suffix=".tmp", dir=self.path.parent)
@@ -111,15 +117,16 @@ class NetCDFStore:
                 var[:] = values.astype(object) if values.dtype.kind in "US" else values
                 for k, v in (spec[2] if len(spec) > 2 else {}).items():
                     var.setncattr(k, v)
-            tvar = self.nc.createVariable("time", "f8", ("time",))
-            tvar.units = "s"
+            # chunks of about the integrator's blocks of samples (5 ms of record)
+            opt = sim.options
+            self._rows = max(1, min(int(opt.n_samples), int(round(0.005 / opt.sample_dt))))
+            self._vars: dict = {"time": self._create("time", np.dtype("f8"), ("time",), {"units": "s"})}
             for name, (dims, values, *rest) in static.items():
                 values = np.asarray(values)
                 var = self.nc.createVariable(name, values.dtype, dims)
                 var[:] = values
                 for k, v in (rest[0] if rest else {}).items():
                     var.setncattr(k, v)
-            self._vars: dict = {}
         except BaseException:
             with contextlib.suppress(Exception):
                 self.nc.close()
@@ -136,15 +143,23 @@ class NetCDFStore:
     def _write(self, time, q, qd, mesh, bearing) -> None:
         data = time_variables(self.sim.assembly, q, qd, mesh, bearing)
         k0, k1 = self.n, self.n + len(time)
-        self.nc["time"][k0:k1] = time
+        self._vars["time"][k0:k1] = time
         for name, (dims, values, attrs) in data.items():
             if name not in self._vars:
-                var = self.nc.createVariable(name, values.dtype, dims, zlib=True, complevel=1)
-                for k, v in attrs.items():
-                    var.setncattr(k, v)
-                self._vars[name] = var
+                self._vars[name] = self._create(name, values.dtype, dims, attrs)
             self._vars[name][k0:k1] = values
         self.n = k1
+
+    def _create(self, name: str, dtype: np.dtype, dims: tuple[str, ...], attrs: dict):
+        """A time variable in the layout of :func:`~gearrotor.results.dataset.storage_encoding`."""
+        enc = storage_encoding(name, dtype, self.compress)
+        chunks = (self._rows,) + tuple(max(1, len(self.nc.dimensions[d])) for d in dims[1:])
+        var = self.nc.createVariable(name, np.dtype(enc.get("dtype", dtype)), dims, zlib=enc.get("zlib", False),
+                                     complevel=enc.get("complevel", 4), shuffle=enc.get("shuffle", False),
+                                     chunksizes=chunks)  # fmt: skip
+        for k, v in attrs.items():
+            var.setncattr(k, v)
+        return var
 
     def close(self, stats: dict, drift: bool = False) -> Path:
         """Write the attributes, close, and rename onto the final path (mode as a plain ``open``).
