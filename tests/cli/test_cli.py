@@ -16,6 +16,7 @@ import pytest
 import gearrotor as gr
 from gearrotor.cli import main
 from tests.cli.helpers import assert_one_line_error, run
+from gearrotor.results.dataset import FLOAT32_VARIABLES
 from gearrotor.results.metrics import METRICS
 from gearrotor.studies.paper import FIGURES, case_file
 
@@ -64,7 +65,10 @@ def test_config_simulate_equals_python_api(config_file, tmp_path):
     api = gr.simulate(gr.presets.paper(), options).ds
     assert set(cli.data_vars) == set(api.data_vars)
     for name in api.data_vars:
-        np.testing.assert_allclose(cli[name].values, api[name].values, rtol=1e-12, atol=0, err_msg=name)
+        want = api[name].values
+        if name in FLOAT32_VARIABLES:  # the file keeps these as float32 (docs/model.md §8-9, "Result files")
+            want = want.astype(np.float32).astype(np.float64)
+        np.testing.assert_allclose(cli[name].values, want, rtol=1e-12, atol=0, err_msg=name)
     np.testing.assert_allclose(cli["time"].values, api["time"].values, rtol=1e-12)
     assert cli.attrs["config"] == api.attrs["config"]
 
