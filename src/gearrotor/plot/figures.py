@@ -23,14 +23,67 @@ def _axes(ax):
     return ax
 
 
-def dte(result: "Result", ax=None, mesh: int = 0, t_span: Sequence[float] | None = None, label: str | None = None, **kw):
-    """Plot the DTE (um) against time (s); ``t_span`` = (t0, t1) limits the window."""
+def envelope(t: np.ndarray, y: np.ndarray, columns: int, span: Sequence[float] | None = None) -> np.ndarray:
+    """Indices of the samples that draw the same line as all of ``(t, y)`` on ``columns`` columns.
+
+    The interval ``span`` = (t0, t1) (default the first and last time) is cut into
+    ``columns`` equal columns (e.g. the pixel columns of the axes); of the samples in each
+    column the first, the last, the smallest and the largest are kept, in time order (the
+    "M4" reduction). Every column keeps exactly its minimum and maximum, so peaks show, and
+    the line enters and leaves each column where the full line does. A record with at most
+    4 samples per column is kept whole.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times (s), non-decreasing.
+    y : numpy.ndarray
+        Values, same length (no NaN).
+    columns : int
+        Number of columns (>= 1).
+    span : (float, float), optional
+        Time interval the columns cover (s); samples outside it go to the first/last column.
+
+    Returns
+    -------
+    numpy.ndarray
+        Increasing sample indices.
+    """
+    t = np.asarray(t, dtype=float)
+    n = len(t)
+    if columns < 1:
+        raise ValueError(f"columns must be >= 1, not {columns}")
+    if n <= 4 * columns:
+        return np.arange(n)
+    t0, t1 = (float(t[0]), float(t[-1])) if span is None else (float(span[0]), float(span[1]))
+    width = (t1 - t0) / columns
+    if not width > 0:
+        return np.arange(n)
+    col = np.clip(np.floor((t - t0) / width), 0, columns - 1).astype(np.int64)
+    starts = np.flatnonzero(np.r_[True, col[1:] != col[:-1]])
+    ends = np.r_[starts[1:], n] - 1
+    order = np.lexsort((np.asarray(y), col))  # by column, then by value: the blocks of ``col``
+    keep = np.concatenate([starts, ends, order[starts], order[ends]])
+    return np.unique(keep)
+
+
+def dte(result: "Result", ax=None, mesh: int = 0, t_span: Sequence[float] | None = None, label: str | None = None,
+        columns: int | None = None, **kw):  # fmt: skip
+    """Plot the DTE (um) against time (s); ``t_span`` = (t0, t1) limits the window.
+
+    ``columns`` (e.g. the pixel columns of the axes) draws the line through the samples of
+    :func:`envelope` only: the same picture at that resolution, with every column's
+    extremes, from a few thousand points however long the record. Default: every sample.
+    """
     ax = _axes(ax)
     t = result.time
     d = result.ds["dte"].isel(mesh=mesh).values
     if t_span is not None:
-        sel = (t >= t_span[0]) & (t <= t_span[1])
-        t, d = t[sel], d[sel]
+        lo, hi = np.searchsorted(t, t_span[0], "left"), np.searchsorted(t, t_span[1], "right")
+        t, d = t[lo:hi], d[lo:hi]
+    if columns is not None and len(t):
+        keep = envelope(t, d, columns, t_span)
+        t, d = t[keep], d[keep]
     ax.plot(t, d * 1e6, label=label, lw=0.8, **kw)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("DTE δ [µm]")

@@ -3,6 +3,12 @@
 The figures are built on :class:`matplotlib.figure.Figure` directly, not through pyplot, so
 that they need no GUI backend and leave pyplot's state alone. Every builder takes an ordered
 mapping ``label -> Result`` and returns the Figure; :func:`save_png` writes it atomically.
+
+Drawing is kept cheap for long records (the paper study's 72000 samples): the DTE lines go
+through the per-column envelope of :func:`~gearrotor.plot.figures.envelope` at the pixel
+columns of :func:`save_png`, and the margins are computed once from the sizes of the tick
+labels, axis labels and titles (:func:`fixed_layout`) instead of by matplotlib's constrained
+layout, which measures every artist in an extra drawing pass.
 """
 
 from __future__ import annotations
@@ -37,11 +43,100 @@ def periods(result: "Result", mesh: int = 0) -> dict[str, float]:
     return {"mesh": t_mesh, "revolution": za * t_mesh, "hunting": math.lcm(za, zb) * t_mesh}
 
 
+#: Resolution of :func:`save_png` (dots per inch); the DTE envelopes use its pixel columns.
+DPI = 150
+#: Space around and between the elements of a figure (points), as constrained layout leaves.
+PAD_PT = 3.0
+
+
 def _figure(rows: int, row_height: float = 2.6, width: float = 8.0):
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width, 0.5 + row_height * rows), layout="constrained")
+    fig = Figure(figsize=(width, 0.5 + row_height * rows))
     return fig, fig.subplots(rows, 1, squeeze=False)[:, 0]
+
+
+def _columns(ax) -> int:
+    """Pixel columns of ``ax`` at :data:`DPI`, twice over (the envelope of :func:`dte_windows`)."""
+    return max(1, int(math.ceil(2 * ax.get_position().width * ax.figure.get_figwidth() * DPI)))
+
+
+def fixed_layout(fig: "Figure", axes: Sequence, title: str = "") -> None:
+    """Place the single column of ``axes`` and the figure title ``title`` without overlaps.
+
+    The margins (points) are the extents of what lies outside the axes: the y tick labels
+    and the y label on the left, the x ticks, tick labels and x label below, the axes title
+    above, the half of the last x tick label that passes the right edge, and the figure
+    title at the top, each :data:`PAD_PT` apart, measured with the Agg renderer at
+    :data:`DPI`. The result is the layout constrained layout finds for these figures, at the
+    cost of a few text measurements.
+    """
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.font_manager import FontProperties
+
+    renderer = RendererAgg(1, 1, DPI)
+    k = 72.0 / DPI
+
+    cache: dict[tuple[str, float], tuple[float, float]] = {}
+
+    def extent(text: str, fontsize: float) -> tuple[float, float]:
+        key = (text, fontsize)
+        if key not in cache:
+            w, h, _ = renderer.get_text_width_height_descent(text, FontProperties(size=fontsize), ismath=False)
+            cache[key] = (w * k, h * k)
+        return cache[key]
+
+    def size(text: str, fontsize: float) -> tuple[float, float]:
+        """(width, height) of one line of ``text`` (points), at least the height of "lp"."""
+        if not text:
+            return 0.0, 0.0
+        w, h = extent(text, fontsize)
+        return w, max(h, extent("lp", fontsize)[1])
+
+    def labels(axis, lim) -> list[tuple[float, str]]:
+        lo, hi = sorted(lim)
+        tol = 1e-9 * max(hi - lo, 1e-300)
+        locs = [v for v in axis.get_majorticklocs() if lo - tol <= v <= hi + tol]
+        return list(zip(locs, axis.get_major_formatter().format_ticks(locs)))
+
+    import matplotlib as mpl
+
+    rc = mpl.rcParams
+    tick_fs = {a: FontProperties(size=rc[f"{a}tick.labelsize"]).get_size_in_points() for a in "xy"}
+    W, H = fig.get_figwidth() * 72.0, fig.get_figheight() * 72.0
+    t_h = 0.0
+    if title:
+        sup = fig.suptitle(title, y=1.0 - PAD_PT / H, va="top")
+        t_h = size(title, sup.get_fontsize())[1] + PAD_PT
+    n = len(axes)
+    # twice: the ticks chosen depend on the axes' size, which the first pass sets
+    for _ in range(2):
+        left = right = 0.0
+        above, below = [], []
+        for ax in axes:
+            ylab = [size(s, tick_fs["y"])[0] for _, s in labels(ax.yaxis, ax.get_ylim())]
+            left = max(left, rc["ytick.major.size"] + rc["ytick.major.pad"] + max(ylab, default=0.0)
+                       + (rc["axes.labelpad"] + size(ax.get_ylabel(), ax.yaxis.label.get_fontsize())[1]
+                          if ax.get_ylabel() else 0.0))  # fmt: skip
+            xlabels = labels(ax.xaxis, ax.get_xlim())
+            h_tick = max((size(s, tick_fs["x"])[1] for _, s in xlabels), default=0.0)
+            below.append(rc["xtick.major.size"] + rc["xtick.major.pad"] + h_tick
+                         + (rc["axes.labelpad"] + size(ax.get_xlabel(), ax.xaxis.label.get_fontsize())[1]
+                            if ax.get_xlabel() else 0.0))  # fmt: skip
+            above.append(rc["axes.titlepad"] + size(ax.get_title(), ax.title.get_fontsize())[1]
+                         if ax.get_title() else 0.0)  # fmt: skip
+            x0, x1 = ax.get_xlim()
+            if xlabels and x1 != x0:
+                loc, s = max(xlabels, key=lambda p: (p[0] - x0) / (x1 - x0))
+                frac = (loc - x0) / (x1 - x0)
+                right = max(right, 0.5 * size(s, tick_fs["x"])[0] - (1 - frac) * (W - left - PAD_PT))
+        # the axes' decorations padded on both sides, as constrained layout pads them
+        top = PAD_PT + t_h + above[0] + PAD_PT
+        bottom = PAD_PT + below[-1]
+        gap = max((below[i] + 2 * PAD_PT + above[i + 1] for i in range(n - 1)), default=0.0)
+        height = (H - top - bottom - (n - 1) * gap) / n  # of each axes
+        fig.subplots_adjust(left=(PAD_PT + left) / W, right=1.0 - (PAD_PT + max(right, 0.0)) / W,
+                            bottom=bottom / H, top=1.0 - top / H, hspace=gap / height if n > 1 else 0.0)  # fmt: skip
 
 
 def dte_windows(results: Mapping[str, "Result"], windows: Sequence[tuple[str, float]], title: str = "") -> "Figure":
@@ -61,14 +156,13 @@ def dte_windows(results: Mapping[str, "Result"], windows: Sequence[tuple[str, fl
     first = next(iter(results.values()))
     t0, t_end = float(first.time[0]), float(first.time[-1])
     for ax, (name, length) in zip(axes, windows):
-        for i, (label, res) in enumerate(results.items()):
-            dte(res, ax=ax, t_span=(t0, t0 + length), label=label, color=f"C{i}")
         shown = min(length, t_end - t0)
+        for i, (label, res) in enumerate(results.items()):
+            dte(res, ax=ax, t_span=(t0, t0 + length), label=label, color=f"C{i}", columns=_columns(ax))
         note = "" if shown >= length * (1 - 1e-9) else f", record only {shown * 1e3:.3g} ms"
         ax.set_title(f"{name} ({length * 1e3:.4g} ms{note})", fontsize=9)
         ax.set_xlim(t0, t0 + shown)
-    if title:
-        fig.suptitle(title)
+    fixed_layout(fig, axes, title)
     return fig
 
 
@@ -108,17 +202,20 @@ def spectra(results: Mapping[str, "Result"], title: str = "", f_max: float | Non
             ax.set_xlabel("")
     for ax in axes[1:]:
         ax.sharex(axes[0])
-    if title:
-        fig.suptitle(title)
+    fixed_layout(fig, axes, title)
     return fig
 
 
-def save_png(fig: "Figure", path: str | os.PathLike, dpi: int = 150) -> Path:
-    """Write ``fig`` as PNG atomically (temporary file in the same folder, then rename)."""
+def save_png(fig: "Figure", path: str | os.PathLike, dpi: int = DPI) -> Path:
+    """Write ``fig`` as PNG atomically (temporary file in the same folder, then rename).
+
+    The PNG is zlib level 1 (lossless like any level: the same pixels as the default 6,
+    files about 7 % larger, written in two thirds of the time).
+    """
     path = Path(path)
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=dpi)
+        fig.savefig(tmp, format="png", dpi=dpi, pil_kwargs={"compress_level": 1})
     return path
 
 
-__all__ = ["periods", "dte_windows", "healthy_vs_bent", "bow_sizes", "double_bending", "spectra", "save_png"]
+__all__ = ["periods", "dte_windows", "fixed_layout", "healthy_vs_bent", "bow_sizes", "double_bending", "spectra", "save_png"]
