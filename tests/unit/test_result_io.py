@@ -55,10 +55,11 @@ def test_dtypes_on_disk_are_as_documented(result, tmp_path):
         assert {"x", "y", "bearing_fx", "bearing_fy"} <= set(nc.variables)
 
 
+@pytest.mark.parametrize("compress", [False, True])
 @pytest.mark.parametrize("engine", ["netcdf4", "h5netcdf"])
-def test_plain_xarray_opens_the_file(result, tmp_path, engine):
+def test_plain_xarray_opens_the_file(result, tmp_path, engine, compress):
     pytest.importorskip({"netcdf4": "netCDF4"}.get(engine, engine))
-    path = result.save(tmp_path / "r.nc", compress=True)
+    path = result.save(tmp_path / "r.nc", compress=compress)
     with xr.open_dataset(path, engine=engine) as ds:
         assert ds["x"].dtype == np.float32  # as stored; Result.load casts it
         np.testing.assert_array_equal(ds["dte"].values, result.ds["dte"].values)
