@@ -102,9 +102,10 @@ class Result:
             once the new one is complete).
         compress : bool or int
             ``False`` (default): no compression, the fastest to write and read (the paper
-            study's 72000-sample result, 32 MB: 0.15 s). ``True`` or a zlib level 1..9:
-            zlib with the shuffle filter (a standard HDF5 filter, no plug-in needed), about
-            half the size at several times the write time (level 1: 17 MB, 0.8 s).
+            study's 72000-sample result: 31 MB in 0.19 s). ``True`` (level 1) or a zlib
+            level 1..9: zlib with the shuffle filter (standard HDF5 filters, no plug-in
+            needed), two thirds of the size at about ten times the write time (level 1:
+            21 MB, 1.8 s).
 
         Returns
         -------
