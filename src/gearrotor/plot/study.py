@@ -125,6 +125,9 @@ def fixed_layout(fig: "Figure", axes: Sequence, title: str = "") -> None:
                             if ax.get_xlabel() else 0.0))  # fmt: skip
             above.append(rc["axes.titlepad"] + size(ax.get_title(), ax.title.get_fontsize())[1]
                          if ax.get_title() else 0.0)  # fmt: skip
+            offset = getattr(ax.yaxis.get_major_formatter(), "get_offset", lambda: "")()
+            if offset:  # e.g. "1e-5" above the y axis
+                above[-1] = max(above[-1], PAD_PT + size(offset, tick_fs["y"])[1])
             x0, x1 = ax.get_xlim()
             if xlabels and x1 != x0:
                 loc, s = max(xlabels, key=lambda p: (p[0] - x0) / (x1 - x0))

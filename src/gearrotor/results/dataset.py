@@ -103,9 +103,10 @@ def as_float64(ds: xr.Dataset) -> xr.Dataset:
     names = [k for k, v in ds.data_vars.items() if v.dtype == np.float32]
     if not names:
         return ds
-    try:
+    try:  # xarray's own lazy decoding (as for scale_factor), read once and kept like any variable
         from xarray.coding.variables import lazy_elemwise_func
-    except ImportError:  # pragma: no cover - an xarray without it: cast eagerly
+        from xarray.core.indexing import MemoryCachedArray
+    except ImportError:  # pragma: no cover - an xarray without them: cast eagerly
         lazy_elemwise_func = None
     new = {}
     for k in names:
@@ -113,7 +114,7 @@ def as_float64(ds: xr.Dataset) -> xr.Dataset:
         if lazy_elemwise_func is None or isinstance(var._data, np.ndarray) or var.chunks is not None:
             new[k] = var.astype(np.float64)
         else:
-            data = lazy_elemwise_func(var._data, _to_float64, np.dtype(np.float64))
+            data = MemoryCachedArray(lazy_elemwise_func(var._data, _to_float64, np.dtype(np.float64)))
             new[k] = xr.Variable(var.dims, data, var.attrs, var.encoding)
     return ds.assign(new)
 
