@@ -13,6 +13,7 @@ layout, which measures every artist in an extra drawing pass.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from pathlib import Path
@@ -61,6 +62,15 @@ def _columns(ax) -> int:
     return max(1, int(math.ceil(2 * ax.get_position().width * ax.figure.get_figwidth() * DPI)))
 
 
+@functools.lru_cache(maxsize=4096)
+def _text_extent(text: str, prop) -> tuple[float, float]:
+    """(width, height) of ``text`` in the font ``prop`` (points), as Agg lays it out at :data:`DPI`."""
+    from matplotlib.backends.backend_agg import RendererAgg
+
+    w, h, _ = RendererAgg(1, 1, DPI).get_text_width_height_descent(text, prop, ismath=False)
+    return w * 72.0 / DPI, h * 72.0 / DPI
+
+
 def fixed_layout(fig: "Figure", axes: Sequence, title: str = "") -> None:
     """Place the single column of ``axes`` and the figure title ``title`` without overlaps.
 
@@ -71,27 +81,15 @@ def fixed_layout(fig: "Figure", axes: Sequence, title: str = "") -> None:
     :data:`DPI`. The result is the layout constrained layout finds for these figures, at the
     cost of a few text measurements.
     """
-    from matplotlib.backends.backend_agg import RendererAgg
     from matplotlib.font_manager import FontProperties
-
-    renderer = RendererAgg(1, 1, DPI)
-    k = 72.0 / DPI
-
-    cache: dict[tuple[str, float], tuple[float, float]] = {}
-
-    def extent(text: str, fontsize: float) -> tuple[float, float]:
-        key = (text, fontsize)
-        if key not in cache:
-            w, h, _ = renderer.get_text_width_height_descent(text, FontProperties(size=fontsize), ismath=False)
-            cache[key] = (w * k, h * k)
-        return cache[key]
 
     def size(text: str, fontsize: float) -> tuple[float, float]:
         """(width, height) of one line of ``text`` (points), at least the height of "lp"."""
         if not text:
             return 0.0, 0.0
-        w, h = extent(text, fontsize)
-        return w, max(h, extent("lp", fontsize)[1])
+        prop = FontProperties(size=fontsize)  # the current rcParams' font, part of the cache key
+        w, h = _text_extent(text, prop)
+        return w, max(h, _text_extent("lp", prop)[1])
 
     def labels(axis, lim) -> list[tuple[float, str]]:
         lo, hi = sorted(lim)
