@@ -2,7 +2,7 @@
 
 ``simulate(system, options, store="run.nc")`` hands a :class:`NetCDFStore` to the integrator
 loop: every chunk of samples is appended to the file and the buffers are reused, so a 10 s
-record costs the same memory as a 5 ms one. The file is written under a temporary name and
+record costs the same memory as a short one (one chunk of the integrator, 20 ms of record). The file is written under a temporary name and
 renamed when the run has finished; an interrupted or failed run leaves no file behind and
 never replaces an earlier result. The file has the layout of :meth:`Result.save` (float32
 for the variables of :data:`~gearrotor.results.dataset.FLOAT32_VARIABLES`, no compression
@@ -117,9 +117,11 @@ class NetCDFStore:
                 var[:] = values.astype(object) if values.dtype.kind in "US" else values
                 for k, v in (spec[2] if len(spec) > 2 else {}).items():
                     var.setncattr(k, v)
-            # chunks of about the integrator's blocks of samples (5 ms of record)
+            # netCDF chunks of the integrator's blocks of samples
+            from ..simulation import chunk_samples
+
             opt = sim.options
-            self._rows = max(1, min(int(opt.n_samples), int(round(0.005 / opt.sample_dt))))
+            self._rows = max(1, min(int(opt.n_samples), chunk_samples(opt.sample_dt)))
             self._vars: dict = {"time": self._create("time", np.dtype("f8"), ("time",), {"units": "s"})}
             for name, (dims, values, *rest) in static.items():
                 values = np.asarray(values)
