@@ -188,3 +188,29 @@ def test_paper_sample_dt_is_the_study_default():
     from gearrotor.studies import paper
 
     assert paper.PAPER_SAMPLE_DT == PAPER_SAMPLE_DT
+
+
+def test_a_result_does_not_import_dask_and_dask_arrays_still_work():
+    """Building and loading a result leaves dask.array unimported (results/_xarray.py); once it
+    is imported, xarray recognises dask arrays as before."""
+    code = """
+import sys, tempfile, os
+import gearrotor as gr
+r = gr.simulate(gr.presets.paper(), transient=0.0, duration=0.0005)
+with tempfile.TemporaryDirectory() as d:
+    r.save(os.path.join(d, "r.nc"))
+    gr.load(os.path.join(d, "r.nc")).summary()
+assert "dask.array" not in sys.modules, "dask.array imported"
+import dask.array as da
+import xarray as xr
+from xarray.namedarray.pycompat import array_type, mod_version
+x = xr.DataArray(da.zeros((4, 2), chunks=2), dims=("a", "b"))
+assert x.chunks == ((2, 2), (2,)), x.chunks
+assert isinstance(x.data, array_type("dask"))
+assert mod_version("dask").major > 0
+assert float((x + 1).sum().compute()) == 8.0
+print("ok")
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().endswith("ok")

@@ -14,6 +14,9 @@ import numpy as np
 import xarray as xr
 
 from ..mesh import layout as mk
+from ._xarray import defer_dask
+
+defer_dask()  # building a Dataset would import dask.array (1-2 s) otherwise
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..dynamics.assembly import Assembly
