@@ -108,3 +108,38 @@ def test_a_loaded_result_saves_to_the_same_file_contents(result, tmp_path):
     for v in back.ds.variables:
         np.testing.assert_array_equal(again.ds[v].values, back.ds[v].values, err_msg=v)
         assert again.ds[v].dtype == back.ds[v].dtype
+
+
+@pytest.mark.parametrize("compress", [False, True])
+def test_the_direct_writer_writes_what_xarray_writes(result, tmp_path, compress):
+    """Result.save writes with netCDF4 directly (results/io.py); the file equals the one of
+    xarray's own writer with the same encoding: same variables in the same order, dtypes,
+    attributes, filters, and the same decoded dataset."""
+    from gearrotor.results.dataset import storage_encoding
+
+    ds = result.ds
+    enc = {v: storage_encoding(v, ds[v].dtype, compress) for v in ds.data_vars if "time" in ds[v].dims}
+    result.save(tmp_path / "direct.nc", compress=compress)
+    ds.to_netcdf(tmp_path / "xarray.nc", engine="netcdf4", encoding=enc)
+    a, b = netCDF4.Dataset(tmp_path / "direct.nc"), netCDF4.Dataset(tmp_path / "xarray.nc")
+    try:
+        assert list(a.dimensions) == list(b.dimensions) and list(a.variables) == list(b.variables)
+        assert sorted(a.ncattrs()) == sorted(b.ncattrs())
+        for name, vb in b.variables.items():
+            va = a.variables[name]
+            assert (va.dtype, va.dimensions, va.filters(), sorted(va.ncattrs())) == (
+                vb.dtype, vb.dimensions, vb.filters(), sorted(vb.ncattrs())), name
+    finally:
+        a.close()
+        b.close()
+    with xr.open_dataset(tmp_path / "direct.nc") as x, xr.open_dataset(tmp_path / "xarray.nc") as y:
+        xr.testing.assert_identical(x.load(), y.load())
+
+
+def test_a_dataset_the_direct_writer_cannot_write_goes_through_xarray(tmp_path):
+    from gearrotor.results.io import write_netcdf
+
+    ds = xr.Dataset({"a": ("t", np.arange(3.0))}, coords={"t": [0.0, 1.0, 2.0], "label": ("t", ["x", "y", "z"])})
+    write_netcdf(ds, tmp_path / "c.nc")
+    with xr.open_dataset(tmp_path / "c.nc") as back:
+        xr.testing.assert_identical(back.load(), ds)
