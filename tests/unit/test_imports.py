@@ -191,16 +191,17 @@ def test_paper_sample_dt_is_the_study_default():
 
 
 def test_a_result_does_not_import_dask_and_dask_arrays_still_work():
-    """Building and loading a result leaves dask.array unimported (results/_xarray.py); once it
-    is imported, xarray recognises dask arrays as before."""
+    """Building, saving and loading a result leaves dask and pint unimported
+    (results/_xarray.py); once they are imported, xarray recognises their arrays as before."""
     code = """
 import sys, tempfile, os
+import numpy as np
 import gearrotor as gr
 r = gr.simulate(gr.presets.paper(), transient=0.0, duration=0.0005)
 with tempfile.TemporaryDirectory() as d:
     r.save(os.path.join(d, "r.nc"))
     gr.load(os.path.join(d, "r.nc")).summary()
-assert "dask.array" not in sys.modules, "dask.array imported"
+assert "dask" not in sys.modules and "pint" not in sys.modules, [m for m in ("dask", "pint") if m in sys.modules]
 import dask.array as da
 import xarray as xr
 from xarray.namedarray.pycompat import array_type, mod_version
@@ -209,6 +210,10 @@ assert x.chunks == ((2, 2), (2,)), x.chunks
 assert isinstance(x.data, array_type("dask"))
 assert mod_version("dask").major > 0
 assert float((x + 1).sum().compute()) == 8.0
+assert x.chunk({"a": 1}).chunks == ((1, 1, 1, 1), (2,))
+import pint
+q = xr.DataArray(pint.UnitRegistry().Quantity(np.arange(3.0), "m"), dims="a")
+assert isinstance(q.data, array_type("pint")) and str(q.data.units) == "meter"
 print("ok")
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)

@@ -14,9 +14,9 @@ import numpy as np
 import xarray as xr
 
 from ..mesh import layout as mk
-from ._xarray import defer_dask
+from ._xarray import defer_duck_imports
 
-defer_dask()  # building a Dataset would import dask.array (1-2 s) otherwise
+defer_duck_imports()  # building a Dataset would import dask and pint (about 1 s) otherwise
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..dynamics.assembly import Assembly
