@@ -1,0 +1,572 @@
+"""Periodic steady states by shooting, and their Floquet multipliers (docs/analyses.md).
+
+A periodic steady state of a system under periodic forcing is a fixed point of its period map
+y(t0) -> y(t0 + T), the flow over the forcing period T of the state y = [q, qd] (rotation
+*deviations* theta from the nominal angle, docs/model.md §2). The map is integrated by the
+same compiled RK4 as a time-domain run (:class:`~gearrotor.simulation.Simulation`), with the
+same step and the stiffness switches located the same way: its fixed point is the steady state
+that a long time integration with that step settles on, to the tolerance of the Newton
+iteration.
+
+- Period (:func:`forcing_period`): the least common multiple of the mesh periods and of the
+  revolutions of the shafts that carry a bow or an eccentricity (one mesh period for a healthy
+  pair, one pinion revolution with a pinion bow, the hunting period with bows on both).
+- Newton (Gauss-Newton, least squares) on the periodicity condition y(t0 + T) = y(t0), single
+  or multiple shooting over ``segments`` arcs, with the Jacobian (the monodromy matrix) by
+  central differences of the integrated map, component by component, on scaled coordinates.
+- Free rotation: with the ``torque`` and ``motor`` drive laws every force depends on the
+  actual angles and speeds only, so the flow commutes with a shift of time, and the orbit's
+  phase is free (a Floquet multiplier exactly 1, eigenvector the time-shift generator
+  v = dy/dt + [omega; 0]). A phase condition pins theta of the input node at t0; the
+  least-squares Newton then has a unique solution. Under ``torque`` the mean speed is free too
+  (balanced torques): periodicity over the *nominal* period selects the orbit at the nominal
+  mean speed (a second multiplier 1, a Jordan block). Under ``speed`` the input's theta and
+  speed are held and left out of the unknowns.
+- Floquet multipliers: the eigenvalues of the monodromy matrix with the trivial ones (the
+  phase, and under ``torque`` the mean speed) deflated exactly.
+
+Limits: finite differences of the located flow map are accurate where the contact state
+(drive flank, separated, back flank) does not change at a different step along the
+perturbation; at a grazing orbit (a contact that just touches) the map is only once
+differentiable and the monodromy matrix is that of one side. Speed ramps are refused (no
+periodic forcing).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from fractions import Fraction
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import ConfigError, SimulationError
+
+if TYPE_CHECKING:  # pragma: no cover
+    import xarray as xr
+
+    from ..model.system import System
+
+
+# ---------------------------------------------------------------------- period
+def _lcm_fractions(values: list[Fraction]) -> Fraction:
+    num, den = values[0].numerator, values[0].denominator
+    for v in values[1:]:
+        num = num * v.numerator // math.gcd(num, v.numerator)
+        den = math.gcd(den, v.denominator)
+    return Fraction(num, den)
+
+
+def forcing_period(system: "System", max_denominator: int = 100000) -> float:
+    """The period (s) of the forcing of ``system`` at its nominal speeds.
+
+    The least common multiple of every mesh period (stiffness and static transmission error
+    repeat once per tooth) and of the revolution of every shaft with a bow or an eccentricity
+    (they turn with it). All are rational multiples of the input revolution (tooth ratios).
+    """
+    from ..dynamics.assembly import assemble
+    from ..dynamics.layout import NF_E, NF_OMEGA, NF_RHO
+
+    d = system.drive
+    if d.speed_ramp != 0.0:
+        raise ConfigError("drive.speed_ramp", "a periodic steady state needs a constant nominal speed (no ramp)")
+    w_in = abs(float(d.input_speed))
+    if not w_in > 0:
+        raise ConfigError("drive.input_speed", "a periodic steady state needs a positive input speed")
+    t_in = 2 * math.pi / w_in
+    parts: list[Fraction] = []
+    for m in system.meshes:
+        fm = system.mesh_geometry(m).mesh_frequency
+        parts.append(Fraction(1.0 / fm / t_in).limit_denominator(max_denominator))
+    asm = assemble(system)
+    nf = asm.node_f
+    for w in np.unique(np.abs(nf[(nf[:, NF_RHO] != 0) | (nf[:, NF_E] != 0), NF_OMEGA])):
+        parts.append(Fraction(w_in / float(w)).limit_denominator(max_denominator))
+    if not parts:
+        return t_in
+    return float(_lcm_fractions(parts)) * t_in
+
+
+# ---------------------------------------------------------------------- the period map
+class FlowMap:
+    """The flow of ``system`` over whole numbers of RK4 steps, by the compiled integrator.
+
+    Parameters
+    ----------
+    system : System
+        The model (constant speed).
+    period : float, optional
+        The period T (s); default :func:`forcing_period`.
+    steps : int, optional
+        RK4 steps per period. Default: the step of a time-domain run of ``system`` sampled at
+        ``samples_per_period`` samples per mesh period (as :class:`~gearrotor.studies.SweepOptions`
+        makes it), so that the fixed point is the steady state of that run.
+    samples_per_period : int
+        See ``steps``.
+    mesh : int
+        The mesh whose period sets that sampling.
+    locate_switches : bool
+        Locate the stiffness switches (as the time-domain default).
+    """
+
+    def __init__(self, system: "System", period: float | None = None, steps: int | None = None,
+                 samples_per_period: int = 64, mesh: int = 0, locate_switches: bool = True):  # fmt: skip
+        from ..simulation import Simulation
+        from ..studies.continuation import mesh_period
+        from ..options import SimulationOptions
+        from ..solvers.base import SolverOptions
+
+        self.system = system.validate()
+        self.period = float(period) if period is not None else forcing_period(system)
+        self.mesh = mesh
+        self.locate = locate_switches
+        if steps is None:
+            tm = mesh_period(system, mesh) if system.meshes else self.period
+            ref = Simulation(system, SimulationOptions(transient=0.0, duration=tm, sample_dt=tm / samples_per_period,
+                                                       solver=SolverOptions(locate_switches=locate_switches)))  # fmt: skip
+            steps = max(1, int(round(self.period / ref.dt)))
+        self.steps = int(steps)
+        self.dt = self.period / self.steps
+        self._sims: dict[tuple[int, int], Simulation] = {}
+        self.sim = self._simulation(self.steps, 0)
+        self.assembly = self.sim.assembly
+        self.n = self.assembly.n_dof
+
+    def _simulation(self, steps: int, per_step: int):
+        """A simulation over ``steps`` steps, sampled ``per_step`` times per step (with the
+        velocities), or once at the start (``per_step = 0``)."""
+        from ..simulation import Simulation
+        from ..options import SimulationOptions
+        from ..solvers.base import SolverOptions
+
+        key = (steps, per_step)
+        if key not in self._sims:
+            dur = steps * self.dt
+            opts = SimulationOptions(transient=0.0, duration=dur, sample_dt=self.dt / per_step if per_step else dur,
+                                     solver=SolverOptions(dt=self.dt, locate_switches=self.locate),
+                                     with_velocity=per_step > 0)  # fmt: skip
+            sim = Simulation(self.system, opts)
+            if self._sims:
+                first = next(iter(self._sims.values()))
+                sim.assembly = first.assembly
+                sim._q0 = first._q0
+            self._sims[key] = sim
+        return self._sims[key]
+
+    def __call__(self, y0: np.ndarray, t0: float = 0.0, steps: int | None = None) -> np.ndarray:
+        """The state after ``steps`` steps (default one period) from ``y0`` at ``t0`` (s)."""
+        sim = self._simulation(self.steps if steps is None else int(steps), 0)
+        return sim.run(y0=y0, t0=t0).y_end
+
+    def sample(self, y0: np.ndarray, t0: float = 0.0, min_samples: int = 256, periods: int = 1):
+        """Integrate ``periods`` periods from ``y0`` at ``t0``, sampled at least ``min_samples``
+        times per period (a whole number per step); returns the :class:`~gearrotor.results.Result`."""
+        from ..results.result import Result
+
+        sim, out = self.sample_raw(y0, t0, min_samples, periods)
+        return Result.from_run(sim, out)
+
+    def sample_raw(self, y0: np.ndarray, t0: float = 0.0, min_samples: int = 256, periods: int = 1):
+        """As :meth:`sample`, the (simulation, raw :class:`~gearrotor.simulation.RunOutput`)."""
+        per = max(1, math.ceil(min_samples / self.steps))
+        sim = self._simulation(self.steps * periods, per)
+        return sim, sim.run(y0=y0, t0=t0)
+
+    def initial_state(self) -> np.ndarray:
+        """The static equilibrium with zero vibration velocity (the start of a time-domain run)."""
+        return self.sim.initial_state()
+
+    # ------------------------------------------------------------------ structure
+    @property
+    def law(self) -> str:
+        return self.system.drive.law
+
+    @property
+    def held(self) -> list[int]:
+        """State components held by the ``speed`` law (theta and its rate at the input)."""
+        h = self.assembly.held_dof
+        return [] if h < 0 else [h, self.n + h]
+
+    @property
+    def phase_index(self) -> int:
+        """State component pinned by the phase condition (theta of the input node), or -1."""
+        if self.assembly.held_dof >= 0:
+            return -1
+        node = int(self.system.drive.input_node) - 1
+        return int(self.assembly.dof[node, 2])
+
+    @property
+    def n_trivial(self) -> int:
+        """Number of Floquet multipliers that are 1 by symmetry (phase; phase and mean speed)."""
+        return {"speed": 0, "motor": 1, "torque": 2}.get(self.law, 0)
+
+    def rigid_rotation(self) -> np.ndarray:
+        """The nominal speed of every node on its theta (rad/s), zero elsewhere, length 2n."""
+        from ..dynamics.layout import NF_OMEGA
+
+        r = np.zeros(2 * self.n)
+        r[self.assembly.dof[:, 2]] = self.assembly.node_f[:, NF_OMEGA]
+        return r
+
+    def time_shift_generator(self, y: np.ndarray, t: float) -> np.ndarray:
+        """d/ds of the orbit shifted in time by s, y(t + s) with theta - omega s, at (t, y):
+        dy/dt + [omega; 0]; the eigenvector of the trivial multiplier (SI per second)."""
+        from ..dynamics.kernel import evaluate_rhs
+
+        return evaluate_rhs(self.assembly, t, y) + self.rigid_rotation()
+
+
+# ---------------------------------------------------------------------- options and result
+@dataclass(frozen=True)
+class ShootingOptions:
+    """How :func:`find_periodic_orbit` solves for a periodic orbit.
+
+    Parameters
+    ----------
+    segments : int
+        Shooting arcs over the period (1: single shooting); must divide the steps per period.
+    tol : float
+        Convergence: largest periodicity residual, in units of each component's scale (-).
+    max_iter : int
+        Newton iterations at most.
+    fd_step : float
+        Central-difference step, relative to each component's scale (-).
+    settle_periods : int
+        Periods integrated from the start state before the Newton iteration (the start guess).
+    samples_per_period : int
+        Sets the RK4 step as a time-domain run so sampled (:class:`FlowMap`).
+    min_samples : int
+        Samples per period of the orbit's record (its metrics).
+    mesh : int
+        The mesh whose metrics :meth:`PeriodicOrbit.summary` gives.
+    stability_tol : float
+        A multiplier counts as outside the unit circle above 1 + ``stability_tol`` (-).
+    """
+
+    segments: int = 1
+    tol: float = 1e-9
+    max_iter: int = 25
+    fd_step: float = 1e-6
+    settle_periods: int = 20
+    samples_per_period: int = 64
+    min_samples: int = 256
+    mesh: int = 0
+    stability_tol: float = 1e-5
+
+    def __post_init__(self):
+        for key in ("segments", "max_iter", "samples_per_period", "min_samples"):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ConfigError(f"periodic.{key}", f"expected an integer >= 1, got {v!r}")
+        if not (isinstance(self.settle_periods, int) and self.settle_periods >= 0):
+            raise ConfigError("periodic.settle_periods", f"expected an integer >= 0, got {self.settle_periods!r}")
+        for key in ("tol", "fd_step"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"periodic.{key}", f"expected a positive number, got {v!r}")
+
+
+@dataclass
+class PeriodicOrbit:
+    """A periodic steady state: its state at t0, period, monodromy and Floquet multipliers.
+
+    Attributes
+    ----------
+    y0 : ndarray
+        State [q, qd] at ``t0`` (SI: m, rad, m/s, rad/s; theta as deviations).
+    t0, period : float
+        Start time and period (s).
+    multipliers : ndarray
+        Nontrivial Floquet multipliers (complex), by decreasing modulus.
+    trivial : ndarray
+        The multipliers deflated as trivial (phase, mean speed): 1 within the differencing error.
+    monodromy : ndarray
+        The monodromy matrix on the unknown components, in scaled coordinates (-).
+    scale : ndarray
+        The scale of every state component (SI).
+    residual : float
+        Final periodicity residual (scaled, -); ``iterations`` the Newton iterations.
+    flow : FlowMap
+        The period map it is a fixed point of.
+    """
+
+    y0: np.ndarray
+    t0: float
+    period: float
+    multipliers: np.ndarray
+    trivial: np.ndarray
+    monodromy: np.ndarray
+    scale: np.ndarray
+    residual: float
+    iterations: int
+    flow: FlowMap
+    mesh: int = 0
+    min_samples: int = 256
+    stability_tol: float = 1e-5
+    _result: object = field(default=None, repr=False)
+
+    @property
+    def stable(self) -> bool:
+        """Whether every nontrivial multiplier has a modulus below 1 + ``stability_tol``
+        (undamped modes sit on the unit circle; the differencing error is about 1e-7)."""
+        return bool(self.multipliers.size == 0 or np.max(np.abs(self.multipliers)) < 1.0 + self.stability_tol)
+
+    @property
+    def spectral_radius(self) -> float:
+        """Largest modulus of the nontrivial multipliers (-)."""
+        return float(np.max(np.abs(self.multipliers))) if self.multipliers.size else 0.0
+
+    def result(self):
+        """The orbit over one period as a :class:`~gearrotor.results.Result` (one more integration)."""
+        if self._result is None:
+            self._result = self.flow.sample(self.y0, self.t0, self.min_samples)
+        return self._result
+
+    @property
+    def ds(self) -> "xr.Dataset":
+        return self.result().ds
+
+    def summary(self, mesh: int | None = None) -> dict[str, float]:
+        """The metrics of a time-domain result (:func:`gearrotor.results.metrics.summary`) over
+        one period of the orbit, for mesh number ``mesh``."""
+        from ..results.metrics import summary
+
+        return summary(self.ds, self.mesh if mesh is None else mesh)
+
+    def orbit_norm(self) -> float:
+        """RMS over the period of the scaled deviation of the state from its mean (-)."""
+        _, out = self.flow.sample_raw(self.y0, self.t0, 64)
+        y = np.hstack([out.q, out.qd]) / self.scale
+        return float(np.sqrt(np.mean(np.sum((y - y.mean(0)) ** 2, axis=1))))
+
+
+# ---------------------------------------------------------------------- Newton
+def state_scale(flow: FlowMap, y0: np.ndarray, t0: float) -> np.ndarray:
+    """A scale (SI) per state component: its peak-to-peak over one period from ``y0``, at least
+    a tenth of the largest in its group (lateral, theta, tilt; and their rates), so that the
+    components that hardly move (stiff supports, light stubs) do not dominate the norms."""
+    _, out = flow.sample_raw(y0, t0, min_samples=64)
+    n = flow.n
+    asm = flow.assembly
+    q, qd = out.q, out.qd
+    ptp = np.concatenate([np.ptp(q, axis=0), np.ptp(qd, axis=0)])
+    groups = [asm.dof[:, :2].ravel(), asm.dof[:, 2]]
+    if asm.tilt.size and np.any(asm.tilt >= 0):
+        groups.append(asm.tilt[asm.tilt >= 0].ravel())
+    s = np.zeros(2 * n)
+    for g in groups:
+        for off in (0, n):
+            idx = np.asarray(g, dtype=int) + off
+            top = float(np.max(ptp[idx])) if idx.size else 0.0
+            s[idx] = np.maximum(ptp[idx], 0.1 * top)
+    floor = 1e-12 * max(float(np.max(s)), 1e-300)
+    return np.maximum(s, floor)
+
+
+class _Shooting:
+    """Residual and Jacobian of (multiple) shooting on the free, scaled components."""
+
+    def __init__(self, flow: FlowMap, t0: float, scale: np.ndarray, segments: int, fd_step: float,
+                 fixed: np.ndarray):  # fmt: skip
+        if flow.steps % segments:
+            raise ConfigError("periodic.segments", f"{segments} segments do not divide the {flow.steps} steps per period")
+        self.flow, self.t0, self.D, self.m, self.h = flow, t0, scale, segments, fd_step
+        self.N = 2 * flow.n
+        held = flow.held
+        self.free = np.array([i for i in range(self.N) if i not in held])
+        self.fixed = fixed.copy()  # the full state's held components come from here
+        self.seg_steps = flow.steps // segments
+        self.pin = flow.phase_index
+        self.nf = self.free.size
+
+    def full(self, x: np.ndarray) -> np.ndarray:
+        y = self.fixed.copy()
+        y[self.free] = x * self.D[self.free]
+        return y
+
+    def times(self) -> list[float]:
+        return [self.t0 + j * self.seg_steps * self.flow.dt for j in range(self.m)]
+
+    def segment(self, x: np.ndarray, j: int) -> np.ndarray:
+        """Scaled free end state of segment j from scaled free start x."""
+        y = self.flow(self.full(x), self.times()[j], self.seg_steps)
+        return y[self.free] / self.D[self.free]
+
+    def residual(self, X: np.ndarray) -> np.ndarray:
+        """Periodicity (and continuity) residuals, scaled; X holds the m segment starts."""
+        xs = X.reshape(self.m, self.nf)
+        r = [self.segment(xs[j], j) - xs[(j + 1) % self.m] for j in range(self.m)]
+        return np.concatenate(r)
+
+    def segment_jacobian(self, x: np.ndarray, j: int) -> np.ndarray:
+        J = np.empty((self.nf, self.nf))
+        for k in range(self.nf):
+            xp, xm = x.copy(), x.copy()
+            xp[k] += self.h
+            xm[k] -= self.h
+            J[:, k] = (self.segment(xp, j) - self.segment(xm, j)) / (2 * self.h)
+        return J
+
+    def jacobian(self, X: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+        xs = X.reshape(self.m, self.nf)
+        blocks = [self.segment_jacobian(xs[j], j) for j in range(self.m)]
+        nf, m = self.nf, self.m
+        J = np.zeros((m * nf, m * nf))
+        for j in range(m):
+            J[j * nf:(j + 1) * nf, j * nf:(j + 1) * nf] = blocks[j]
+            jj = (j + 1) % m
+            J[j * nf:(j + 1) * nf, jj * nf:(jj + 1) * nf] -= np.eye(nf)
+        return J, blocks
+
+    def phase_row(self) -> np.ndarray | None:
+        """The row of the phase condition (theta of the input node at t0 fixed), or None."""
+        if self.pin < 0:
+            return None
+        row = np.zeros(self.m * self.nf)
+        row[int(np.nonzero(self.free == self.pin)[0][0])] = 1.0
+        return row
+
+
+def monodromy_from(blocks: list[np.ndarray]) -> np.ndarray:
+    """The monodromy matrix: the product of the segment Jacobians, last segment first."""
+    M = blocks[0]
+    for B in blocks[1:]:
+        M = B @ M
+    return M
+
+
+def floquet_multipliers(M: np.ndarray, flow: FlowMap, y0: np.ndarray, t0: float, scale: np.ndarray,
+                        free: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """(nontrivial, trivial) Floquet multipliers of the monodromy matrix ``M`` (scaled, on the
+    ``free`` components) of an orbit through ``y0`` at ``t0``.
+
+    The trivial multiplier of the phase (``torque`` and ``motor`` laws) is deflated exactly
+    along the time-shift generator (:meth:`FlowMap.time_shift_generator`): in a basis of it
+    and its orthogonal complement U, M is block triangular and the others are the eigenvalues
+    of U^T M U. Under ``torque`` the multiplier of the mean speed, whose eigenvector is
+    closest to the rigid speed direction, is then taken out too.
+    """
+    n_tr = flow.n_trivial
+    if free is None:
+        free = np.arange(2 * flow.n)
+    if n_tr == 0:
+        mu = np.linalg.eigvals(M)
+        return _sorted(mu), np.empty(0, dtype=complex)
+    v = (flow.time_shift_generator(y0, t0) / scale)[free]
+    v = v / np.linalg.norm(v)
+    Q, _ = np.linalg.qr(np.column_stack([v, np.eye(len(v))]))
+    U = Q[:, 1:len(v)]
+    M1 = U.T @ M @ U
+    trivial = [complex(v @ M @ v)]
+    mu, vec = np.linalg.eig(M1)
+    if n_tr >= 2:
+        w = np.zeros(2 * flow.n)
+        w[flow.n:] = flow.rigid_rotation()[: flow.n]
+        w = (w / scale)[free]
+        w1 = U.T @ w
+        w1 /= np.linalg.norm(w1)
+        overlap = np.abs(w1.conj() @ vec) / np.linalg.norm(vec, axis=0)
+        k = int(np.argmax(overlap - 10.0 * (np.abs(mu - 1.0) > 0.05)))
+        trivial.append(complex(mu[k]))
+        mu = np.delete(mu, k)
+    return _sorted(mu), np.asarray(trivial)
+
+
+def _sorted(mu: np.ndarray) -> np.ndarray:
+    return np.asarray(mu, dtype=complex)[np.argsort(-np.abs(mu), kind="stable")]
+
+
+def _gauss_newton_step(J: np.ndarray, r: np.ndarray) -> np.ndarray:
+    return np.linalg.lstsq(J, -r, rcond=None)[0]
+
+
+def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np.ndarray | None = None,
+                        t0: float = 0.0, options: ShootingOptions | None = None, flow: FlowMap | None = None,
+                        scale: np.ndarray | None = None) -> PeriodicOrbit:  # fmt: skip
+    """The periodic steady state of ``system`` by shooting (module docstring).
+
+    Parameters
+    ----------
+    system : System
+        The model, at constant speed.
+    period : float, optional
+        The period T (s); default :func:`forcing_period`.
+    y0 : ndarray, optional
+        A start state at ``t0``; default the static equilibrium, then ``settle_periods``
+        periods of time integration.
+    t0 : float
+        The time (s) at which the orbit's state is solved for (0: the nominal angles are 0).
+    options : ShootingOptions
+        Tolerances, segments, step.
+    flow, scale
+        A prepared :class:`FlowMap` and state scale (SI) to reuse.
+
+    Returns
+    -------
+    PeriodicOrbit
+    """
+    opt = options or ShootingOptions()
+    flow = flow or FlowMap(system, period, samples_per_period=opt.samples_per_period, mesh=opt.mesh)
+    y = flow.initial_state() if y0 is None else np.array(y0, dtype=float)
+    if y0 is None and opt.settle_periods:
+        y = flow(y, t0, flow.steps * opt.settle_periods)
+        # the forcing repeats after whole periods: the state reached stands for the phase at t0
+    D = state_scale(flow, y, t0) if scale is None else scale
+    sh = _Shooting(flow, t0, D, opt.segments, opt.fd_step, y)
+    x0 = y[sh.free] / D[sh.free]
+    if opt.segments > 1:  # the segment starts from one integration
+        xs, yy = [x0], y
+        for j in range(opt.segments - 1):
+            yy = flow(yy, sh.times()[j], sh.seg_steps)
+            xs.append(yy[sh.free] / D[sh.free])
+        X = np.concatenate(xs)
+    else:
+        X = x0
+    X, J, blocks, res, it = newton(sh, X, opt.tol, opt.max_iter)
+    yfull = sh.full(X[: sh.nf])
+    M = monodromy_from(blocks)
+    mu, triv = floquet_multipliers(M, flow, yfull, t0, D, sh.free)
+    return PeriodicOrbit(yfull, t0, flow.period, mu, triv, M, D, res, it, flow, opt.mesh, opt.min_samples,
+                         opt.stability_tol)
+
+
+def newton(sh: _Shooting, X: np.ndarray, tol: float, max_iter: int):
+    """Gauss-Newton on the shooting residuals and the phase condition; returns
+    (X, J, blocks, residual, iterations) with J and blocks at the returned X."""
+    row = sh.phase_row()
+    target = X[row.astype(bool)].copy() if row is not None else None
+    for it in range(max_iter + 1):
+        r = sh.residual(X)
+        J, blocks = sh.jacobian(X)
+        err = float(np.max(np.abs(r)))
+        if not np.all(np.isfinite(r)):
+            raise SimulationError("shooting diverged (a non-finite state)")
+        if err <= tol:
+            return X, J, blocks, err, it
+        if it == max_iter:
+            break
+        if row is not None:
+            A = np.vstack([J, row])
+            b = np.concatenate([r, X[row.astype(bool)] - target])
+        else:
+            A, b = J, r
+        dX = _gauss_newton_step(A, b)
+        # backtracking on the residual
+        lam = 1.0
+        for _ in range(6):
+            Xn = X + lam * dX
+            try:
+                rn = sh.residual(Xn)
+            except SimulationError:
+                rn = np.array([np.inf])
+            if np.all(np.isfinite(rn)) and np.max(np.abs(rn)) < max(err, 1e-300) * (1 - 1e-4 * lam) or lam < 0.1:
+                break
+            lam *= 0.5
+        X = Xn
+    raise SimulationError(f"shooting did not converge in {max_iter} Newton iterations (residual {err:.3g} of the "
+                          "state scale): start closer to the orbit (more settle_periods) or use more segments")  # fmt: skip
+
+
+__all__ = ["forcing_period", "FlowMap", "ShootingOptions", "PeriodicOrbit", "find_periodic_orbit",
+           "floquet_multipliers", "state_scale", "monodromy_from"]  # fmt: skip

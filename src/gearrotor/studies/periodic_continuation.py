@@ -1,0 +1,544 @@
+"""Pseudo-arclength continuation of periodic orbits in a scalar parameter (docs/analyses.md).
+
+The unknowns are u = (x, p): the orbit's state at t0 (the components that shooting solves
+for, :mod:`gearrotor.analysis.periodic`, divided by a fixed scale) and the parameter (divided
+by the width of the range). From a converged point u_k with unit tangent tau_k the predictor
+is u_k + ds tau_k; the corrector solves the periodicity residuals, the phase condition and
+tau_k . (u - u_k) = ds by Gauss-Newton, with the Jacobian of u_k (chord), refreshed once if
+that does not converge. The tangent at a new point is the null vector of
+[M - I, dR/dp; phase row, 0] (SVD), oriented along the previous one. Step control: the step
+halves when the corrector fails and grows by 1.4 after a fast convergence, between ``ds_min``
+and ``ds_max``; it is also cut so that no step changes the parameter by more than ``dp_max``.
+
+Every point carries its Floquet multipliers and stability. Between two points:
+
+- fold (saddle-node, turning point): the parameter's tangent changes sign; located at the
+  vertex of the parabola p(s) through the three points around it;
+- period doubling: the number of real multipliers below -1 changes;
+- Neimark-Sacker: the number of complex multipliers outside the unit circle changes;
+- both located by linear interpolation in s of the modulus minus 1 of the crossing multiplier.
+
+The parameter is whatever ``system_of(p)`` makes of it (speed, torque, bow, damping,
+backlash); with the speed, the period changes along the branch and the number of RK4 steps per
+period is held (the largest needed at either end of the range), so that the discrete period
+map is a smooth function of the parameter.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Callable, Sequence
+
+import numpy as np
+
+from ..analysis.base import AnalysisResult
+from ..analysis.periodic import (FlowMap, PeriodicOrbit, ShootingOptions, _Shooting, find_periodic_orbit,
+                                 floquet_multipliers, forcing_period, monodromy_from, newton)  # fmt: skip
+from ..errors import ConfigError, SimulationError
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+
+    from ..model.system import System
+
+#: Bifurcation labels.
+LABELS = ("fold", "period_doubling", "neimark_sacker")
+
+
+@dataclass(frozen=True)
+class ContinuationOptions:
+    """Step control of :func:`continue_orbits`.
+
+    Parameters
+    ----------
+    ds, ds_min, ds_max : float
+        First, smallest and largest arclength step (scaled units, -).
+    dp_max : float
+        Largest change of the parameter per step, as a fraction of the range (-).
+    max_points : int
+        Points at most.
+    corrector_iter : int
+        Corrector iterations before the Jacobian is refreshed, and again before the step is cut.
+    tol : float
+        Corrector tolerance on the scaled residuals (-).
+    fd_param : float
+        Central-difference step in the parameter, as a fraction of the range (-).
+    shooting : ShootingOptions
+        The first orbit's solution, the differencing step and the stability tolerance.
+    metrics : sequence of str
+        Metrics of :func:`gearrotor.results.metrics.summary` recorded at each point.
+    """
+
+    ds: float = 0.05
+    ds_min: float = 1e-5
+    ds_max: float = 0.5
+    dp_max: float = 0.02
+    max_points: int = 400
+    corrector_iter: int = 6
+    tol: float = 1e-8
+    fd_param: float = 1e-6
+    shooting: ShootingOptions = field(default_factory=ShootingOptions)
+    metrics: tuple[str, ...] = ("dte_p2p", "dte_rms", "dte_mean", "separated_fraction", "back_contact_fraction")
+
+    def __post_init__(self):
+        for key in ("ds", "ds_min", "ds_max", "dp_max", "tol", "fd_param"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"continuation.{key}", f"expected a positive number, got {v!r}")
+        if not self.ds_min <= self.ds <= self.ds_max:
+            raise ConfigError("continuation.ds", "expected ds_min <= ds <= ds_max")
+
+
+# ---------------------------------------------------------------------- the result
+class Branch(AnalysisResult):
+    """A branch of periodic orbits: parameter, norm, metrics, multipliers, stability, bifurcations.
+
+    ``ds`` has the dimension ``point`` (the continuation points in order) with ``parameter``,
+    ``arclength``, ``norm``, the metrics, ``stable``, ``spectral_radius``, ``multiplier_re`` /
+    ``multiplier_im`` (dimension ``multiplier``) and ``y0``; and the dimension ``bifurcation``
+    with ``bif_label``, ``bif_parameter``, ``bif_arclength`` and the metrics there
+    (``bif_<metric>``).
+    """
+
+    kind = "periodic_branch"
+    plotter = "periodic_branch"
+
+    @property
+    def parameter(self) -> np.ndarray:
+        return self.ds["parameter"].values
+
+    def metric(self, name: str) -> np.ndarray:
+        return self.ds[name].values
+
+    @property
+    def stable(self) -> np.ndarray:
+        return self.ds["stable"].values.astype(bool)
+
+    def bifurcations(self, label: str | None = None) -> list[dict]:
+        """The detected bifurcations (dicts: label, parameter, arclength, metrics), in order."""
+        out = []
+        if "bifurcation" not in self.ds.dims:
+            return out
+        names = [v for v in self.ds.data_vars if v.startswith("bif_")]
+        for i in range(self.ds.sizes["bifurcation"]):
+            d = {k[4:]: self.ds[k].values[i].item() for k in names}
+            if label is None or d["label"] == label:
+                out.append(d)
+        return out
+
+    def to_dataframe(self) -> "pd.DataFrame":
+        """One row per point: parameter, arclength, norm, the metrics, stability, spectral radius."""
+        keep = [v for v in self.ds.data_vars if self.ds[v].dims == ("point",)]
+        return self.ds[keep].to_dataframe()
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the branch to netCDF (atomically) and its table beside it as CSV (same stem)."""
+        from ..results.io import write_netcdf
+
+        path = Path(path)
+        ds = self.ds.copy()
+        for v in list(ds.data_vars):
+            if ds[v].dtype == bool:
+                ds[v] = ds[v].astype("int8")
+        write_netcdf(ds, path)
+        self.to_csv(path.with_suffix(".csv"))
+        return path
+
+    def to_csv(self, path: str | os.PathLike) -> Path:
+        from ..results.io import atomic_path
+
+        path = Path(path)
+        with atomic_path(path) as tmp:
+            self.to_dataframe().to_csv(tmp)
+        return path
+
+    def plot(self, metric: str = "dte_p2p", ax=None, scale: float = 1.0, **kwargs):
+        """The branch: ``metric`` (times ``scale``) against the parameter; stable solid, unstable
+        dashed, bifurcations marked (fold o, period doubling s, Neimark-Sacker ^)."""
+        from ..plot.periodic import plot_branch
+
+        return plot_branch(self, metric=metric, ax=ax, scale=scale, **kwargs)
+
+
+# ---------------------------------------------------------------------- continuation
+class _Problem:
+    """Residuals and Jacobians of the shooting problem along the parameter."""
+
+    def __init__(self, system_of: Callable[[float], "System"], p0: float, p1: float, orbit: PeriodicOrbit,
+                 opts: ContinuationOptions, steps: int):  # fmt: skip
+        self.system_of, self.p0, self.width = system_of, p0, abs(p1 - p0)
+        self.opts = opts
+        self.steps = steps
+        # the state's unknowns are weighted by 1 / sqrt(their number) in the arclength: a unit
+        # step is then a change of the RMS scaled state by 1, or of the parameter by the range
+        nfree = 2 * orbit.flow.n - len(orbit.flow.held)
+        self.weight = math.sqrt(nfree * opts.shooting.segments)
+        self.D = orbit.scale * self.weight
+        self.t0 = orbit.t0
+        self.fixed = orbit.y0.copy()
+        self._flows: dict[float, FlowMap] = {}
+        self.shoot_opts = opts.shooting
+        self.sh0 = self.shooting(p0)
+
+    def p(self, ps: float) -> float:
+        return self.p0 + ps * self.width
+
+    def flow(self, p: float) -> FlowMap:
+        if p not in self._flows:
+            if len(self._flows) > 6:
+                self._flows.pop(next(iter(self._flows)))
+            sys = self.system_of(p)
+            self._flows[p] = FlowMap(sys, forcing_period(sys), steps=self.steps, mesh=self.shoot_opts.mesh)
+        return self._flows[p]
+
+    def shooting(self, p: float) -> _Shooting:
+        return _Shooting(self.flow(p), self.t0, self.D, self.shoot_opts.segments, self.shoot_opts.fd_step, self.fixed)
+
+    def residual(self, u: np.ndarray) -> np.ndarray:
+        return self.shooting(self.p(u[-1])).residual(u[:-1])
+
+    def jacobian(self, u: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+        """[dR/dx, dR/dp] at u (p scaled), and the segment Jacobians (monodromy)."""
+        sh = self.shooting(self.p(u[-1]))
+        Jx, blocks = sh.jacobian(u[:-1])
+        h = self.opts.fd_param
+        rp = self.shooting(self.p(u[-1] + h)).residual(u[:-1])
+        rm = self.shooting(self.p(u[-1] - h)).residual(u[:-1])
+        return np.column_stack([Jx, (rp - rm) / (2 * h)]), blocks
+
+    def phase(self, u: np.ndarray, ref: np.ndarray) -> tuple[np.ndarray | None, float]:
+        row = self.sh0.phase_row()
+        if row is None:
+            return None, 0.0
+        row = np.append(row, 0.0)
+        return row, float(row @ (u - ref))
+
+
+@dataclass
+class _Point:
+    u: np.ndarray
+    tau: np.ndarray
+    J: np.ndarray
+    blocks: list
+    s: float
+
+
+def _tangent(J: np.ndarray, row: np.ndarray | None, previous: np.ndarray | None) -> np.ndarray:
+    A = J if row is None else np.vstack([J, row])
+    _, _, vt = np.linalg.svd(A, full_matrices=True)
+    t = vt[-1]
+    if previous is not None and t @ previous < 0:
+        t = -t
+    return t / np.linalg.norm(t)
+
+
+def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float, *, parameter: str = "parameter",
+                    options: ContinuationOptions | None = None, orbit: PeriodicOrbit | None = None,
+                    y0: np.ndarray | None = None, checkpoint: str | os.PathLike | None = None,
+                    progress: bool = False) -> Branch:  # fmt: skip
+    """Continue the periodic orbit of ``system_of(p0)`` in the parameter until it leaves [p0, p1].
+
+    Parameters
+    ----------
+    system_of : callable
+        p -> System (any scalar parameter, in its SI unit).
+    p0, p1 : float
+        Start and end of the range. The branch starts at p0 towards p1 and is followed through
+        turning points until the parameter leaves the closed range (or ``max_points``).
+    parameter : str
+        Name of the parameter (labels, files).
+    options : ContinuationOptions
+    orbit, y0 : optional
+        The first orbit, or a state to start its shooting from (default: the static equilibrium
+        and ``shooting.settle_periods`` periods).
+    checkpoint : path, optional
+        netCDF file of the branch so far, rewritten after every point; if it exists, the
+        continuation resumes from its last point (same arguments expected).
+
+    Returns
+    -------
+    Branch
+    """
+    opts = options or ContinuationOptions()
+    if p1 == p0:
+        raise ConfigError("continuation", "the range of the parameter is empty (p0 = p1)")
+    sys0 = system_of(p0)
+    # steps per period: the finer of the two ends, held along the branch
+    steps = 0
+    for p in (p0, p1):
+        f = FlowMap(system_of(p), samples_per_period=opts.shooting.samples_per_period, mesh=opts.shooting.mesh)
+        steps = max(steps, f.steps)
+    steps = int(math.ceil(steps / opts.shooting.segments) * opts.shooting.segments)
+    resume = _load_checkpoint(checkpoint)
+    if orbit is None and resume is None:
+        orbit = find_periodic_orbit(sys0, y0=y0, options=opts.shooting,
+                                    flow=FlowMap(sys0, steps=steps, mesh=opts.shooting.mesh))  # fmt: skip
+    if resume is not None:
+        orbit = _orbit_from(resume, system_of, steps, opts)
+    prob = _Problem(system_of, p0, p1, orbit, opts, steps)
+    sign = 1.0 if p1 > p0 else -1.0
+    sh = prob.sh0
+    nf = sh.nf
+    records: list[dict] = []
+    if resume is not None:
+        records = resume["records"]
+        u = np.append(records[-1]["x"], (records[-1]["p"] - p0) / prob.width)
+        ds = float(resume["ds"])
+        prev_tau = np.asarray(resume["tau"])
+        s_acc = float(records[-1]["s"])
+    else:
+        x = orbit.y0[sh.free] / prob.D[sh.free]
+        if opts.shooting.segments > 1:
+            xs, yy = [x], orbit.y0
+            for j in range(opts.shooting.segments - 1):
+                yy = sh.flow(yy, sh.times()[j], sh.seg_steps)
+                xs.append(yy[sh.free] / prob.D[sh.free])
+            x = np.concatenate(xs)
+        u = np.append(x, 0.0)
+        ds = opts.ds
+        prev_tau = None
+        s_acc = 0.0
+    ref = u.copy()  # phase reference: theta of the input at t0 stays at the first point's value
+    J, blocks = prob.jacobian(u)
+    row, _ = prob.phase(u, ref)
+    tau = _tangent(J, row, prev_tau)
+    if prev_tau is None and tau[-1] * sign < 0:
+        tau = -tau
+    if not records:
+        records.append(_record(prob, u, blocks, s_acc, opts))
+        records[-1]["tau_p"] = float(tau[-1])
+        _save_checkpoint(checkpoint, records, tau, ds, parameter, prob)
+    lo, hi = min(p0, p1), max(p0, p1)
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=opts.max_points, desc=f"continue {parameter}", unit="pt", disable=not progress, leave=False)
+    try:
+        while len(records) < opts.max_points:
+            dpm = opts.dp_max
+            if abs(tau[-1]) * ds > dpm:
+                ds_eff = dpm / abs(tau[-1])
+            else:
+                ds_eff = ds
+            new = _correct(prob, u, tau, ds_eff, J, ref, opts)
+            if new is None:
+                ds = ds_eff / 2
+                if ds < opts.ds_min:
+                    break
+                continue
+            u_new, J_new, blocks_new, its = new
+            row, _ = prob.phase(u_new, ref)
+            tau_new = _tangent(J_new, row, tau)
+            s_acc += float(np.linalg.norm(u_new - u))
+            u, J, blocks, tau = u_new, J_new, blocks_new, tau_new
+            records.append(_record(prob, u, blocks, s_acc, opts))
+            records[-1]["tau_p"] = float(tau[-1])
+            bar.update(1)
+            ds = min(ds_eff * 1.4, opts.ds_max) if its <= 3 else (ds_eff * 0.7 if its >= 5 else ds_eff)
+            ds = max(ds, opts.ds_min)
+            _save_checkpoint(checkpoint, records, tau, ds, parameter, prob)
+            p = records[-1]["p"]
+            if p < lo - 1e-12 * prob.width or p > hi + 1e-12 * prob.width:
+                break
+    finally:
+        bar.close()
+    return _branch(records, parameter, opts, prob)
+
+
+def _correct(prob: _Problem, u: np.ndarray, tau: np.ndarray, ds: float, J: np.ndarray, ref: np.ndarray,
+             opts: ContinuationOptions):  # fmt: skip
+    """Corrector from u + ds tau; returns (u, J, blocks, iterations) or None."""
+    up = u + ds * tau
+    v = up.copy()
+    Jc = J
+    its = 0
+    for attempt in range(2):
+        for _ in range(opts.corrector_iter):
+            its += 1
+            try:
+                r = prob.residual(v)
+            except SimulationError:
+                return None
+            row, ph = prob.phase(v, ref)
+            rows = [Jc, tau[None, :]]
+            rhs = [r, [tau @ (v - up)]]
+            if row is not None:
+                rows.insert(1, row[None, :])
+                rhs.insert(1, [ph])
+            A = np.vstack(rows)
+            b = np.concatenate([np.atleast_1d(np.asarray(x, dtype=float)) for x in rhs])
+            if not np.all(np.isfinite(b)):
+                return None
+            dv = np.linalg.lstsq(A, -b, rcond=None)[0]
+            v = v + dv
+            if np.max(np.abs(r)) * prob.weight <= opts.tol and np.max(np.abs(dv)) * prob.weight <= 10 * opts.tol:
+                try:
+                    Jn, blocks = prob.jacobian(v)
+                except SimulationError:
+                    return None
+                return v, Jn, blocks, its
+        if attempt == 0:
+            try:
+                Jc, _ = prob.jacobian(v)
+            except SimulationError:
+                return None
+    return None
+
+
+def _record(prob: _Problem, u: np.ndarray, blocks: list, s: float, opts: ContinuationOptions) -> dict:
+    p = prob.p(u[-1])
+    sh = prob.shooting(p)
+    y = sh.full(u[: sh.nf])
+    M = monodromy_from(blocks)
+    mu, triv = floquet_multipliers(M, sh.flow, y, prob.t0, prob.D, sh.free)
+    orbit = PeriodicOrbit(y, prob.t0, sh.flow.period, mu, triv, M, prob.D / prob.weight, 0.0, 0, sh.flow, opts.shooting.mesh,
+                          opts.shooting.min_samples, opts.shooting.stability_tol)  # fmt: skip
+    summ = orbit.summary()
+    return {"p": p, "s": s, "x": u[:-1].copy(), "y0": y, "mu": mu, "stable": orbit.stable,
+            "rho": orbit.spectral_radius, "norm": orbit.orbit_norm(), "period": sh.flow.period,
+            "metrics": {k: float(summ[k]) for k in opts.metrics}, "tau_p": math.nan}  # fmt: skip
+
+
+def _counts(mu: np.ndarray, tol: float) -> tuple[int, int]:
+    """(real multipliers below -1, complex multipliers outside the unit circle)."""
+    out = np.abs(mu) > 1.0 + tol
+    real = np.abs(mu.imag) <= 1e-6 * np.maximum(np.abs(mu), 1e-300)
+    return int(np.sum(out & real & (mu.real < 0))), int(np.sum(out & ~real))
+
+
+def detect(records: list[dict], tol: float, metrics: Sequence[str]) -> list[dict]:
+    """Folds, period doublings and Neimark-Sacker points between consecutive records."""
+    out = []
+    tp = [r.get("tau_p", math.nan) for r in records]
+    for k in range(1, len(records)):
+        a, b = records[k - 1], records[k]
+        if math.isfinite(tp[k - 1]) and math.isfinite(tp[k]) and tp[k - 1] * tp[k] < 0:
+            out.append(_fold(records, k, metrics))
+        (pa, na), (pb, nb) = _counts(a["mu"], tol), _counts(b["mu"], tol)
+        for label, ca, cb, real in (("period_doubling", pa, pb, True), ("neimark_sacker", na, nb, False)):
+            if ca != cb:
+                f = _crossing(a["mu"], b["mu"], real)
+                out.append(_interp(label, a, b, f, metrics))
+    return sorted(out, key=lambda d: d["arclength"])
+
+
+def _fold(records: list[dict], k: int, metrics) -> dict:
+    """The turning point between records k-1 and k: vertex of the parabola p(s) through three points."""
+    i = min(max(k - 1, 1), len(records) - 2)
+    idx = [i - 1, i, i + 1]
+    s = np.array([records[j]["s"] for j in idx])
+    p = np.array([records[j]["p"] for j in idx])
+    c = np.polyfit(s - s[1], p, 2)
+    if c[0] != 0:
+        sv = -c[1] / (2 * c[0]) + s[1]
+    else:
+        sv = 0.5 * (records[k - 1]["s"] + records[k]["s"])
+    sv = float(np.clip(sv, s[0], s[2]))
+    d = {"label": "fold", "arclength": sv, "parameter": float(np.polyval(c, sv - s[1]))}
+    for m in metrics:
+        y = np.array([records[j]["metrics"][m] for j in idx])
+        d[m] = float(np.polyval(np.polyfit(s - s[1], y, 2), sv - s[1]))
+    return d
+
+
+def _crossing(mua: np.ndarray, mub: np.ndarray, real: bool) -> float:
+    """Fraction in [0, 1] of the step at which the crossing multiplier reaches the unit circle."""
+    def pick(mu):
+        sel = (np.abs(mu.imag) <= 1e-6 * np.abs(mu)) & (mu.real < 0) if real else np.abs(mu.imag) > 1e-6 * np.abs(mu)
+        m = np.abs(mu[sel])
+        return m[np.argmin(np.abs(m - 1.0))] - 1.0 if m.size else math.nan
+
+    fa, fb = pick(mua), pick(mub)
+    if not (math.isfinite(fa) and math.isfinite(fb)) or fa == fb:
+        return 0.5
+    return float(np.clip(fa / (fa - fb), 0.0, 1.0))
+
+
+def _interp(label: str, a: dict, b: dict, f: float, metrics) -> dict:
+    d = {"label": label, "arclength": a["s"] + f * (b["s"] - a["s"]), "parameter": a["p"] + f * (b["p"] - a["p"])}
+    for m in metrics:
+        d[m] = a["metrics"][m] + f * (b["metrics"][m] - a["metrics"][m])
+    return d
+
+
+def _branch(records: list[dict], parameter: str, opts: ContinuationOptions, prob: _Problem) -> Branch:
+    import xarray as xr
+
+    n = len(records)
+    nmu = max(len(r["mu"]) for r in records)
+    mu = np.full((n, nmu), np.nan + 0j)
+    for i, r in enumerate(records):
+        mu[i, : len(r["mu"])] = r["mu"]
+    data = {
+        "parameter": ("point", np.array([r["p"] for r in records]), {"long_name": parameter}),
+        "arclength": ("point", np.array([r["s"] for r in records]), {"units": "1"}),
+        "norm": ("point", np.array([r["norm"] for r in records]), {"units": "1", "long_name": "RMS scaled orbit norm"}),
+        "period": ("point", np.array([r["period"] for r in records]), {"units": "s"}),
+        "stable": ("point", np.array([bool(r["stable"]) for r in records])),
+        "spectral_radius": ("point", np.array([r["rho"] for r in records]), {"units": "1"}),
+        "tangent_parameter": ("point", np.array([r.get("tau_p", math.nan) for r in records]), {"units": "1"}),
+        "multiplier_re": (("point", "multiplier"), mu.real),
+        "multiplier_im": (("point", "multiplier"), mu.imag),
+        "y0": (("point", "state"), np.array([r["y0"] for r in records]), {"long_name": "state [q, qd] at t0 (SI)"}),
+    }
+    for m in opts.metrics:
+        data[m] = ("point", np.array([r["metrics"][m] for r in records]))
+    bifs = detect(records, opts.shooting.stability_tol, opts.metrics)
+    if bifs:
+        data["bif_label"] = ("bifurcation", np.array([b["label"] for b in bifs], dtype=object).astype(str))
+        data["bif_parameter"] = ("bifurcation", np.array([b["parameter"] for b in bifs]))
+        data["bif_arclength"] = ("bifurcation", np.array([b["arclength"] for b in bifs]))
+        for m in opts.metrics:
+            data[f"bif_{m}"] = ("bifurcation", np.array([b[m] for b in bifs]))
+    ds = xr.Dataset(data, attrs={"parameter": parameter, "t0": prob.t0, "steps_per_period": prob.steps,
+                                 "p0": prob.p0, "width": prob.width})  # fmt: skip
+    ds["scale"] = ("state", prob.D / prob.weight)
+    return Branch(ds)
+
+
+# ---------------------------------------------------------------------- checkpoints
+def _save_checkpoint(path, records, tau, ds, parameter, prob) -> None:
+    if path is None:
+        return
+    br = _branch(records, parameter, prob.opts, prob)
+    d = br.ds
+    d["x"] = (("point", "unknown"), np.array([r["x"] for r in records]))
+    d["last_tangent"] = ("tangent", np.asarray(tau))
+    d.attrs["ds"] = float(ds)
+    br.save(path)
+
+
+def _load_checkpoint(path):
+    if path is None or not Path(path).exists():
+        return None
+    import xarray as xr
+
+    with xr.open_dataset(path) as d:
+        d = d.load()
+    mu = d["multiplier_re"].values + 1j * d["multiplier_im"].values
+    metric_names = [v for v in d.data_vars if d[v].dims == ("point",) and v not in (
+        "parameter", "arclength", "norm", "period", "stable", "spectral_radius", "tangent_parameter")]
+    records = []
+    for i in range(d.sizes["point"]):
+        m = mu[i]
+        records.append({"p": float(d["parameter"][i]), "s": float(d["arclength"][i]), "x": d["x"].values[i],
+                        "y0": d["y0"].values[i], "mu": m[np.isfinite(m)], "stable": bool(d["stable"][i]),
+                        "rho": float(d["spectral_radius"][i]), "norm": float(d["norm"][i]),
+                        "period": float(d["period"][i]), "tau_p": float(d["tangent_parameter"][i]),
+                        "metrics": {k: float(d[k][i]) for k in metric_names}})  # fmt: skip
+    return {"records": records, "tau": d["last_tangent"].values, "ds": d.attrs["ds"], "scale": d["scale"].values,
+            "t0": float(d.attrs["t0"])}
+
+
+def _orbit_from(resume, system_of, steps, opts) -> PeriodicOrbit:
+    """A stand-in first orbit for a resumed branch (its state, scale and t0)."""
+    r0 = resume["records"][0]
+    sys = system_of(r0["p"])
+    flow = FlowMap(sys, steps=steps, mesh=opts.shooting.mesh)
+    return PeriodicOrbit(np.asarray(r0["y0"]), resume["t0"], flow.period, r0["mu"], np.empty(0), np.empty((0, 0)),
+                         resume["scale"], 0.0, 0, flow)  # fmt: skip
+
+
+__all__ = ["ContinuationOptions", "Branch", "continue_orbits", "detect", "LABELS"]
