@@ -7,7 +7,8 @@ is u_k + ds tau_k; the corrector solves the periodicity residuals, the phase con
 tau_k . (u - u_k) = ds by Gauss-Newton, with the Jacobian of u_k (chord), refreshed once if
 that does not converge. The tangent at a new point is the null vector of
 [M - I, dR/dp; phase row, 0] (SVD), oriented along the previous one. Step control: the step
-halves when the corrector fails and grows by 1.4 after a fast convergence, between ``ds_min``
+halves when the corrector fails, grows by 1.5 after a convergence in at most 4 iterations
+and shrinks by 0.7 after 6 or more, between ``ds_min``
 and ``ds_max``; it is also cut so that no step changes the parameter by more than ``dp_max``.
 
 Every point carries its Floquet multipliers and stability. Between two points:
@@ -74,11 +75,11 @@ class ContinuationOptions:
 
     ds: float = 0.05
     ds_min: float = 1e-5
-    ds_max: float = 0.5
+    ds_max: float = 1.0
     dp_max: float = 0.02
     max_points: int = 400
     corrector_iter: int = 6
-    tol: float = 1e-8
+    tol: float = 1e-7
     fd_param: float = 1e-6
     shooting: ShootingOptions = field(default_factory=ShootingOptions)
     metrics: tuple[str, ...] = ("dte_p2p", "dte_rms", "dte_mean", "separated_fraction", "back_contact_fraction")
@@ -336,7 +337,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
             records.append(_record(prob, u, blocks, s_acc, opts))
             records[-1]["tau_p"] = float(tau[-1])
             bar.update(1)
-            ds = min(ds_eff * 1.4, opts.ds_max) if its <= 3 else (ds_eff * 0.7 if its >= 5 else ds_eff)
+            ds = min(ds_eff * 1.5, opts.ds_max) if its <= 4 else (ds_eff * 0.7 if its >= 6 else ds_eff)
             ds = max(ds, opts.ds_min)
             _save_checkpoint(checkpoint, records, tau, ds, parameter, prob)
             p = records[-1]["p"]
@@ -357,9 +358,11 @@ def _correct(prob: _Problem, u: np.ndarray, tau: np.ndarray, ds: float, J: np.nd
     for attempt in range(2):
         for _ in range(opts.corrector_iter):
             its += 1
+            if np.linalg.norm(v - u) > 3.0 * ds + 1e-12:
+                return None  # the corrector wandered off
             try:
                 r = prob.residual(v)
-            except SimulationError:
+            except (SimulationError, ConfigError):  # diverged, or a parameter out of the model's range
                 return None
             row, ph = prob.phase(v, ref)
             rows = [Jc, tau[None, :]]
@@ -376,13 +379,13 @@ def _correct(prob: _Problem, u: np.ndarray, tau: np.ndarray, ds: float, J: np.nd
             if np.max(np.abs(r)) * prob.weight <= opts.tol and np.max(np.abs(dv)) * prob.weight <= 10 * opts.tol:
                 try:
                     Jn, blocks = prob.jacobian(v)
-                except SimulationError:
+                except (SimulationError, ConfigError):
                     return None
                 return v, Jn, blocks, its
         if attempt == 0:
             try:
                 Jc, _ = prob.jacobian(v)
-            except SimulationError:
+            except (SimulationError, ConfigError):
                 return None
     return None
 
