@@ -344,24 +344,35 @@ class PeriodicOrbit:
 # ---------------------------------------------------------------------- Newton
 def state_scale(flow: FlowMap, y0: np.ndarray, t0: float) -> np.ndarray:
     """A scale (SI) per state component: its peak-to-peak over one period from ``y0``, at least
-    a tenth of the largest in its group (lateral, theta, tilt; and their rates), so that the
-    components that hardly move (stiff supports, light stubs) do not dominate the norms."""
+    the physical scale of its kind: L (the largest peak-to-peak of a DTE over the period, at
+    least 1 nm) for displacements, L / r_b (r_b the largest base radius) for rotations, L / l
+    (l the shortest shaft) for tilts, and those times the mesh frequency (rad/s) for the rates.
+
+    Tolerances and differencing steps are relative to it: a component that hardly moves (a
+    support 10^4 times stiffer than the mesh) is solved to the accuracy of the mesh's motion,
+    not of its own, so that the small kinks of the discrete period map where a contact change
+    crosses an RK4 stage (contact changes are stepped over) stay below the tolerance.
+    """
+    from ..mesh.kinematics import MO_DTE
+
     _, out = flow.sample_raw(y0, t0, min_samples=64)
     n = flow.n
     asm = flow.assembly
-    q, qd = out.q, out.qd
-    ptp = np.concatenate([np.ptp(q, axis=0), np.ptp(qd, axis=0)])
-    groups = [asm.dof[:, :2].ravel(), asm.dof[:, 2]]
+    sys = flow.system
+    ptp = np.concatenate([np.ptp(out.q, axis=0), np.ptp(out.qd, axis=0)])
+    L = max(float(np.max(np.ptp(out.mesh[:, :, MO_DTE], axis=0))) if out.mesh.size else 0.0, 1e-9)
+    rb = max((float(g.base_radius) for g in sys.gears), default=0.05)
+    length = min((float(np.sum(sh.segment_lengths)) for sh in sys.shafts), default=0.1)
+    wm = 2 * math.pi * max((sys.mesh_geometry(m).mesh_frequency for m in sys.meshes), default=1.0 / flow.period)
+    floors = [(asm.dof[:, :2].ravel(), L), (asm.dof[:, 2], L / rb)]
     if asm.tilt.size and np.any(asm.tilt >= 0):
-        groups.append(asm.tilt[asm.tilt >= 0].ravel())
+        floors.append((asm.tilt[asm.tilt >= 0].ravel(), L / max(length, 1e-3)))
     s = np.zeros(2 * n)
-    for g in groups:
-        for off in (0, n):
-            idx = np.asarray(g, dtype=int) + off
-            top = float(np.max(ptp[idx])) if idx.size else 0.0
-            s[idx] = np.maximum(ptp[idx], 0.1 * top)
-    floor = 1e-12 * max(float(np.max(s)), 1e-300)
-    return np.maximum(s, floor)
+    for idx, floor in floors:
+        idx = np.asarray(idx, dtype=int)
+        s[idx] = np.maximum(ptp[idx], floor)
+        s[idx + n] = np.maximum(ptp[idx + n], floor * wm)
+    return s
 
 
 class _Shooting:

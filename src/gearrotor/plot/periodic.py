@@ -1,4 +1,8 @@
-"""Branches of periodic orbits (:class:`~gearrotor.studies.periodic_continuation.Branch`)."""
+"""Branches of periodic orbits (:class:`~gearrotor.studies.periodic_continuation.Branch`).
+
+Built on :class:`matplotlib.figure.Figure` directly, like :mod:`gearrotor.plot.sweeps`; pass
+``ax`` to draw into existing axes (``ax.figure.savefig(...)`` writes the figure).
+"""
 
 from __future__ import annotations
 
@@ -13,10 +17,11 @@ def plot_branch(branch, metric: str = "dte_p2p", ax=None, scale: float = 1.0, xs
                 xlabel: str | None = None, ylabel: str | None = None, color: str = "C0", label: str | None = None):  # fmt: skip
     """``metric`` (times ``scale``) against the parameter (times ``xscale``): stable stretches
     solid, unstable ones dashed, bifurcations marked. Returns the axes."""
-    import matplotlib.pyplot as plt
-
     if ax is None:
-        _, ax = plt.subplots(figsize=(6.4, 4.0))
+        from .sweeps import new_figure
+
+        _, axes = new_figure(1, 1, width=6.4, row_height=3.6)
+        ax = np.atleast_1d(axes)[0]
     p = branch.parameter * xscale
     y = branch.metric(metric) * scale
     st = branch.stable

@@ -79,7 +79,7 @@ class ContinuationOptions:
     dp_max: float = 0.02
     max_points: int = 400
     corrector_iter: int = 6
-    tol: float = 1e-7
+    tol: float = 1e-6
     fd_param: float = 1e-6
     shooting: ShootingOptions = field(default_factory=ShootingOptions)
     metrics: tuple[str, ...] = ("dte_p2p", "dte_rms", "dte_mean", "separated_fraction", "back_contact_fraction")
@@ -337,7 +337,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
             records.append(_record(prob, u, blocks, s_acc, opts))
             records[-1]["tau_p"] = float(tau[-1])
             bar.update(1)
-            ds = min(ds_eff * 1.5, opts.ds_max) if its <= 4 else (ds_eff * 0.7 if its >= 6 else ds_eff)
+            ds = min(ds_eff * 1.5, opts.ds_max) if its <= 4 else (min(ds_eff * 1.2, opts.ds_max) if its <= 6 else ds_eff * 0.7)
             ds = max(ds, opts.ds_min)
             _save_checkpoint(checkpoint, records, tau, ds, parameter, prob)
             p = records[-1]["p"]
@@ -350,43 +350,68 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
 
 def _correct(prob: _Problem, u: np.ndarray, tau: np.ndarray, ds: float, J: np.ndarray, ref: np.ndarray,
              opts: ContinuationOptions):  # fmt: skip
-    """Corrector from u + ds tau; returns (u, J, blocks, iterations) or None."""
+    """Corrector from u + ds tau; returns (u, J, blocks, iterations) or None.
+
+    Gauss-Newton with the Jacobian of u (chord) and a backtracking line search on the largest
+    residual; where the line search fails the Jacobian is refreshed at the iterate (once per
+    ``corrector_iter`` iterations). The discrete period map is only piecewise smooth where a
+    contact change moves from one RK4 stage to another, and plain Newton can cycle there.
+    """
     up = u + ds * tau
+    w = prob.weight
+
+    def evaluate(v):
+        if np.linalg.norm(v - u) > 3.0 * ds + 1e-12:
+            return None, math.inf  # the corrector wandered off
+        try:
+            r = prob.residual(v)
+        except (SimulationError, ConfigError):  # diverged, or a parameter out of the model's range
+            return None, math.inf
+        row, ph = prob.phase(v, ref)
+        extra = [tau @ (v - up)] + ([ph] if row is not None else [])
+        b = np.concatenate([r, extra])
+        if not np.all(np.isfinite(b)):
+            return None, math.inf
+        return b, float(np.max(np.abs(b))) * w
+
+    row, _ = prob.phase(up, ref)
     v = up.copy()
-    Jc = J
-    its = 0
-    for attempt in range(2):
-        for _ in range(opts.corrector_iter):
-            its += 1
-            if np.linalg.norm(v - u) > 3.0 * ds + 1e-12:
-                return None  # the corrector wandered off
-            try:
-                r = prob.residual(v)
-            except (SimulationError, ConfigError):  # diverged, or a parameter out of the model's range
+    b, merit = evaluate(v)
+    if b is None:
+        return None
+    Jc, fresh_at = J, -1
+    for its in range(1, 2 * opts.corrector_iter + 1):
+        A = np.vstack([Jc, tau[None, :]] + ([row[None, :]] if row is not None else []))
+        dv = np.linalg.lstsq(A, -b, rcond=None)[0]
+        lam, accepted = 1.0, False
+        while lam >= 1.0 / 16:
+            bn, mn = evaluate(v + lam * dv)
+            if bn is not None and mn < (1.0 - 1e-4 * lam) * merit:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            if fresh_at == its - 1:
                 return None
-            row, ph = prob.phase(v, ref)
-            rows = [Jc, tau[None, :]]
-            rhs = [r, [tau @ (v - up)]]
-            if row is not None:
-                rows.insert(1, row[None, :])
-                rhs.insert(1, [ph])
-            A = np.vstack(rows)
-            b = np.concatenate([np.atleast_1d(np.asarray(x, dtype=float)) for x in rhs])
-            if not np.all(np.isfinite(b)):
-                return None
-            dv = np.linalg.lstsq(A, -b, rcond=None)[0]
-            v = v + dv
-            if np.max(np.abs(r)) * prob.weight <= opts.tol and np.max(np.abs(dv)) * prob.weight <= 10 * opts.tol:
-                try:
-                    Jn, blocks = prob.jacobian(v)
-                except (SimulationError, ConfigError):
-                    return None
-                return v, Jn, blocks, its
-        if attempt == 0:
             try:
                 Jc, _ = prob.jacobian(v)
             except (SimulationError, ConfigError):
                 return None
+            fresh_at = its
+            continue
+        v, b, merit = v + lam * dv, bn, mn
+        if merit <= opts.tol and lam == 1.0 and np.max(np.abs(dv)) * w <= 1e3 * opts.tol:
+            try:
+                Jn, blocks = prob.jacobian(v)
+            except (SimulationError, ConfigError):
+                return None
+            return v, Jn, blocks, its
+        if its % opts.corrector_iter == 0 and fresh_at < its - 1:
+            try:
+                Jc, _ = prob.jacobian(v)
+            except (SimulationError, ConfigError):
+                return None
+            fresh_at = its
     return None
 
 

@@ -1,0 +1,83 @@
+"""MODEL.md B5 by continuation of periodic orbits (gearrotor.studies.periodic_continuation).
+
+One pseudo-arclength continuation in Omega from 0.5 towards 0.9 follows the Kahraman-Singh
+oscillator's response (tests/unit/study_systems.ks_system) through both turning points: up the
+linear branch to the fold where the time-domain sweep jumps up (B5: between Omega = 0.730 and
+0.732), back along the unstable middle branch to the fold where the sweep drops (between 0.586
+and 0.584), and up the upper branch to 0.9. The folds must lie within 0.003 of those jumps, the
+middle branch be unstable and the others stable, and the amplitudes on the stable branches
+(orbits solved at B5's speeds from the branch) equal B5's time-integration values within 0.2 %:
+linear branch X = 0.0727 at 0.65, upper branch 0.4887 at 0.65, 0.4363 at 0.70, 0.3520 at 0.80.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gearrotor.analysis.periodic import FlowMap, ShootingOptions, find_periodic_orbit
+from gearrotor.studies.periodic_continuation import ContinuationOptions, continue_orbits
+from tests.unit.study_systems import B0, ks_speed, ks_system
+
+
+def ks_of_omega(Omega: float):
+    return ks_system(ks_speed(Omega))
+
+
+@pytest.fixture(scope="module")
+def branch():
+    opts = ContinuationOptions(dp_max=0.02, shooting=ShootingOptions(settle_periods=300))
+    return continue_orbits(ks_of_omega, 0.5, 0.9, parameter="Omega", options=opts)
+
+
+def test_b5_folds_at_the_time_domain_jumps(branch):
+    folds = [b["parameter"] for b in branch.bifurcations("fold")]
+    assert len(folds) == 2, folds
+    up, down = folds
+    assert abs(up - 0.731) <= 0.003, up
+    assert abs(down - 0.585) <= 0.003, down
+    p = branch.parameter
+    assert p[0] == pytest.approx(0.5) and p[-1] >= 0.9  # one continuation across the whole range
+
+
+def test_b5_middle_branch_unstable_outer_branches_stable(branch):
+    p, st = branch.parameter, branch.stable
+    tp = branch.ds["tangent_parameter"].values
+    k_up = int(np.nonzero(tp < 0)[0][0])  # first point past the upper fold
+    k_down = int(np.nonzero((tp > 0) & (np.arange(len(p)) > k_up))[0][0])
+    assert st[: k_up - 1].all()  # the linear branch up to the fold
+    middle = st[k_up + 1 : k_down - 1]
+    assert middle.size > 3 and not middle.any()
+    assert st[k_down + 1 :].all()
+
+
+def _orbit_at(branch, Omega: float, upper: bool):
+    """The orbit at ``Omega`` solved from the nearest branch point on the lower or upper stable branch."""
+    p, st = branch.parameter, branch.stable
+    X = branch.metric("dte_p2p") / 2 / B0
+    cand = np.nonzero(st & ((X > 0.3) if upper else (X < 0.2)))[0]
+    k = cand[np.argmin(np.abs(p[cand] - Omega))]
+    s = ks_of_omega(Omega)
+    flow = FlowMap(s, steps=int(branch.ds.attrs["steps_per_period"]))
+    return find_periodic_orbit(s, y0=branch.ds["y0"].values[k], flow=flow, options=ShootingOptions(settle_periods=0))
+
+
+@pytest.mark.parametrize("Omega, upper, X_b5", [(0.65, False, 0.0727), (0.65, True, 0.4887), (0.70, True, 0.4363),
+                                                (0.80, True, 0.3520)])  # fmt: skip
+def test_b5_amplitudes_on_the_stable_branches(branch, Omega, upper, X_b5):
+    orbit = _orbit_at(branch, Omega, upper)
+    assert orbit.stable
+    assert orbit.summary()["dte_p2p"] / 2 / B0 == pytest.approx(X_b5, rel=2e-3)
+
+
+def test_branch_saves_netcdf_and_csv(branch, tmp_path):
+    import pandas as pd
+
+    from gearrotor.analysis import load
+
+    path = branch.save(tmp_path / "b5.nc")
+    table = pd.read_csv(path.with_suffix(".csv"))
+    assert len(table) == branch.ds.sizes["point"] and {"parameter", "dte_p2p", "stable"} <= set(table.columns)
+    back = load(path)
+    np.testing.assert_allclose(back.parameter, branch.parameter)
+    assert [b["label"] for b in back.bifurcations()] == ["fold", "fold"]
