@@ -454,6 +454,34 @@ def _estimate_study(spec, strict: bool, force: bool, workers: int | None) -> Non
     _total_limit(est.wall_s * n_cases / max(1, workers or os.cpu_count() or 1), n_cases, force)
 
 
+@main.command("continue", short_help="Continue periodic orbits in a parameter: folds, period doublings, stability.")
+@click.argument("study_file", metavar="STUDY.toml", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), required=True, help="Output folder (resumed if it holds a branch).")
+@_progress_option
+def continue_(study_file, out, no_progress):
+    """Continue the periodic orbits of STUDY.toml into DIR (gearrotor.studies.periodic_spec).
+
+    STUDY.toml names a base system (a preset or a configuration file), the parameter (a config
+    path such as drive.input_speed or mesh[0].backlash), its start and stop, the metrics and
+    the [continuation] options. Writes DIR/branch.nc, DIR/branch.csv (parameter, norm, metrics,
+    stability, spectral radius) and DIR/branch.png (stable solid, unstable dashed, bifurcations
+    marked), and prints the bifurcations. DIR/branch.nc is rewritten after every point: a
+    rerun after an interruption resumes from the last one.
+    """
+    from .studies.periodic_spec import load_continuation, run_continuation_study
+
+    spec = _read(load_continuation, study_file)
+    t0 = time.perf_counter()
+    branch = run_continuation_study(spec, out, progress=not no_progress)
+    wall = time.perf_counter() - t0
+    n = branch.ds.sizes["point"]
+    click.echo(f"continuation {spec.name or study_file.stem!r} in {spec.parameter}: {n} points, "
+               f"{int(branch.stable.sum())} stable")  # fmt: skip
+    for b in branch.bifurcations():
+        click.echo(f"{b['label']} at {spec.parameter} = {b['parameter']:.6g}")
+    click.echo(f"wrote {out}/ (branch.nc, branch.csv, branch.png) in {wall:.1f} s wall time")
+
+
 def _register_analyses() -> None:
     from .cli_analysis import COMMANDS
 

@@ -345,6 +345,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
                 break
     finally:
         bar.close()
+    prob.last = (np.asarray(tau), float(ds))
     return _branch(records, parameter, opts, prob)
 
 
@@ -523,19 +524,20 @@ def _branch(records: list[dict], parameter: str, opts: ContinuationOptions, prob
     ds = xr.Dataset(data, attrs={"parameter": parameter, "t0": prob.t0, "steps_per_period": prob.steps,
                                  "p0": prob.p0, "width": prob.width})  # fmt: skip
     ds["scale"] = ("state", prob.D / prob.weight)
+    # what a resumed continuation needs: the unknowns, the last tangent and step
+    ds["x"] = (("point", "unknown"), np.array([r["x"] for r in records]))
+    tau, step = getattr(prob, "last", (np.full(ds.sizes["unknown"] + 1, np.nan), math.nan))
+    ds["last_tangent"] = ("tangent", tau)
+    ds.attrs["ds"] = step
     return Branch(ds)
 
 
 # ---------------------------------------------------------------------- checkpoints
 def _save_checkpoint(path, records, tau, ds, parameter, prob) -> None:
+    prob.last = (np.asarray(tau), float(ds))
     if path is None:
         return
-    br = _branch(records, parameter, prob.opts, prob)
-    d = br.ds
-    d["x"] = (("point", "unknown"), np.array([r["x"] for r in records]))
-    d["last_tangent"] = ("tangent", np.asarray(tau))
-    d.attrs["ds"] = float(ds)
-    br.save(path)
+    _branch(records, parameter, prob.opts, prob).save(path)
 
 
 def _load_checkpoint(path):

@@ -1,0 +1,56 @@
+"""``gearrotor continue STUDY.toml --out DIR``: a short continuation of the light gear pair,
+its files, and a resumed rerun that keeps the stored points."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from click.testing import CliRunner
+
+from gearrotor.analysis import load
+from gearrotor.cli import main
+from gearrotor.config import dumps
+from tests.unit.study_systems import small_pair
+
+STUDY = """
+name = "pair, mesh damping"
+base = "pair.toml"
+parameter = "mesh[0].damping_ratio"
+start = 0.07
+stop = 0.09
+metrics = ["dte_p2p", "dte_rms"]
+
+[continuation]
+max_points = {n}
+settle_periods = 10
+dp_max = 0.25
+"""
+
+
+def test_continue_command_writes_and_resumes(tmp_path):
+    (tmp_path / "pair.toml").write_text(dumps(small_pair()))
+    (tmp_path / "study.toml").write_text(STUDY.format(n=3))
+    out = tmp_path / "out"
+    r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
+    assert r.exit_code == 0, r.output
+    assert "3 points, 3 stable" in r.output
+    for f in ("branch.nc", "branch.csv", "branch.png"):
+        assert (out / f).is_file()
+    first = load(out / "branch.nc")
+    table = pd.read_csv(out / "branch.csv")
+    assert list(table["parameter"]) == list(first.parameter) and first.parameter[0] == 0.07
+    assert np.all(np.diff(first.parameter) > 0)
+    # a rerun with more points resumes: the stored points are kept as they are
+    (tmp_path / "study.toml").write_text(STUDY.format(n=5))
+    r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
+    assert r.exit_code == 0, r.output
+    again = load(out / "branch.nc")
+    assert again.ds.sizes["point"] == 5
+    np.testing.assert_array_equal(again.parameter[:3], first.parameter)
+
+
+def test_continue_command_rejects_unknown_keys(tmp_path):
+    (tmp_path / "pair.toml").write_text(dumps(small_pair()))
+    (tmp_path / "study.toml").write_text(STUDY.format(n=3) + "bogus = 1\n")
+    r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(tmp_path / "o")])
+    assert r.exit_code != 0 and "bogus" in r.output
