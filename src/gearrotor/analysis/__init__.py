@@ -7,6 +7,8 @@
   frequency, damping ratio, logarithmic decrement, forward/backward whirl;
 - :func:`campbell_diagram` (:mod:`.campbell`): frequencies against speed (gyroscopics included,
   modes tracked by MAC), damping and whirl, excitation orders and their crossings;
+- :func:`find_periodic_orbit` (:mod:`.periodic`): periodic steady states by (multiple)
+  shooting on the compiled model, with their Floquet multipliers and stability;
 - :mod:`.signals`: amplitude and order spectra, spectrogram (:mod:`.spectra`), orbit, phase
   portrait, Poincaré section (:mod:`.trajectories`) and vibration indicators of a
   :class:`~gearrotor.results.Result`.
@@ -18,6 +20,7 @@ from .base import AnalysisResult, load
 from .campbell import CampbellResult, campbell_diagram
 from .damped import DampedModalResult, damped_modal_analysis
 from .modes import ModalResult, modal_analysis
+from .periodic import FlowMap, PeriodicOrbit, ShootingOptions, find_periodic_orbit, floquet_multipliers, forcing_period
 from .signals import (
     INDICATORS,
     IndicatorResult,
@@ -40,6 +43,7 @@ from .signals import (
 __all__ = [
     "AnalysisResult", "load", "ModalResult", "modal_analysis", "CampbellResult", "campbell_diagram",
     "DampedModalResult", "damped_modal_analysis",
+    "FlowMap", "PeriodicOrbit", "ShootingOptions", "find_periodic_orbit", "floquet_multipliers", "forcing_period",
     "SpectrumResult", "OrderSpectrumResult", "SpectrogramResult", "OrbitResult", "PhasePortraitResult",
     "PoincareResult", "IndicatorResult", "amplitude_spectrum", "order_spectrum", "spectrogram", "orbit",
     "phase_portrait", "poincare_section", "indicators", "vibration_indicators", "INDICATORS",

@@ -5,6 +5,9 @@
   as it finishes, resume an interrupted study;
 - :mod:`.sweep` (on :mod:`.continuation`): frequency response sweeps up and down, bifurcation
   diagrams;
+- :mod:`.periodic_continuation`: pseudo-arclength continuation of periodic orbits, Floquet
+  stability, folds, period doublings and Neimark-Sacker points (``gearrotor continue``,
+  :mod:`.periodic_spec`);
 - :mod:`.runup`: run-up / run-down and the waterfall;
 - :mod:`.bow`: bow grids, Monte Carlo over a bow tolerance, the allowable bow;
 - :mod:`.spec`: studies described in TOML (``gearrotor sweep``), on :mod:`.parameters`
@@ -15,6 +18,7 @@ from .bow import AllowableBow, BowGrid, BowTolerance, MonteCarlo, allowable_bow,
 from .continuation import SweepOptions, continue_state, poincare_points
 from .paper import FIGURES, PAPER_CASES, case_file, case_label, paper_case, run_paper_study
 from .parameters import Normal, Uniform
+from .periodic_continuation import Branch, ContinuationOptions, continue_orbits
 from .runner import Case, CaseOutput, Runner, run_cases
 from .runup import RunUp, run_up
 from .spec import GridStudy, StudySpec, load_study, loads_study, run_study
@@ -29,5 +33,6 @@ __all__ = [
     "SweepOptions", "continue_state", "poincare_points", "frequency_sweep", "bifurcation", "FrequencyResponse",
     "BifurcationDiagram", "RunUp", "run_up",
     "bow_grid", "BowGrid", "bow_monte_carlo", "MonteCarlo", "BowTolerance", "allowable_bow", "AllowableBow", "with_bow",
+    "Branch", "ContinuationOptions", "continue_orbits",
     "Uniform", "Normal", "StudySpec", "GridStudy", "load_study", "loads_study", "run_study",
 ]  # fmt: skip

@@ -4,12 +4,15 @@ The unknowns are u = (x, p): the orbit's state at t0 (the components that shooti
 for, :mod:`gearrotor.analysis.periodic`, divided by a fixed scale) and the parameter (divided
 by the width of the range). From a converged point u_k with unit tangent tau_k the predictor
 is u_k + ds tau_k; the corrector solves the periodicity residuals, the phase condition and
-tau_k . (u - u_k) = ds by Gauss-Newton, with the Jacobian of u_k (chord), refreshed once if
-that does not converge. The tangent at a new point is the null vector of
-[M - I, dR/dp; phase row, 0] (SVD), oriented along the previous one. Step control: the step
-halves when the corrector fails, grows by 1.5 after a convergence in at most 4 iterations
-and shrinks by 0.7 after 6 or more, between ``ds_min``
-and ``ds_max``; it is also cut so that no step changes the parameter by more than ``dp_max``.
+tau_k . (u - u_k) = ds by Gauss-Newton with a backtracking line search, with the Jacobian of
+u_k (chord), refreshed at the iterate where the line search fails or every ``corrector_iter``
+iterations. The tangent at a new point is the null vector of [M - I, dR/dp; phase row, 0]
+(SVD), oriented along the previous one. The arclength weighs the state's unknowns by
+1/sqrt(their number): a unit step is a change of the RMS scaled state by 1 or of the
+parameter by the whole range. Step control: the step halves when the corrector fails, grows
+by 1.5 after a convergence in at most 4 iterations (1.2 in 5 or 6) and shrinks by 0.7 after
+more, between ``ds_min`` and ``ds_max``; it is also cut so that no step changes the parameter
+by more than ``dp_max`` of the range.
 
 Every point carries its Floquet multipliers and stability. Between two points:
 
@@ -18,6 +21,8 @@ Every point carries its Floquet multipliers and stability. Between two points:
 - period doubling: the number of real multipliers below -1 changes;
 - Neimark-Sacker: the number of complex multipliers outside the unit circle changes;
 - both located by linear interpolation in s of the modulus minus 1 of the crossing multiplier.
+
+Branch switching at a period doubling (continuing the period-2 orbit) is not implemented.
 
 The parameter is whatever ``system_of(p)`` makes of it (speed, torque, bow, damping,
 backlash); with the speed, the period changes along the branch and the number of RK4 steps per
