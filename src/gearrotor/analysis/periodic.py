@@ -579,5 +579,41 @@ def newton(sh: _Shooting, X: np.ndarray, tol: float, max_iter: int):
                           "state scale): start closer to the orbit (more settle_periods) or use more segments")  # fmt: skip
 
 
-__all__ = ["forcing_period", "FlowMap", "ShootingOptions", "PeriodicOrbit", "find_periodic_orbit",
+def period_doubled_orbit(orbit: PeriodicOrbit, *, amplitude: float = 0.05, settle_periods: int = 100,
+                         options: ShootingOptions | None = None) -> PeriodicOrbit:  # fmt: skip
+    """Branch switching at a period doubling: the orbit of twice ``orbit``'s period nearby.
+
+    ``orbit`` is a period-1 orbit just past a period doubling (a real multiplier below -1,
+    e.g. a branch point past a ``period_doubling`` label). The start is ``orbit``'s state
+    moved by ``amplitude`` (scaled, -) along the eigenvector of that multiplier, integrated
+    ``settle_periods`` periods (past a supercritical doubling the period-2 orbit attracts
+    there), then solved by shooting over 2T. Raises :class:`SimulationError` if it converges
+    back onto the period-1 orbit.
+    """
+    opt = options or ShootingOptions()
+    flow = orbit.flow
+    mu, vec = np.linalg.eig(orbit.monodromy)
+    real = np.abs(mu.imag) <= 1e-6 * np.abs(mu)
+    cand = np.nonzero(real & (mu.real < -1.0))[0]
+    if cand.size == 0:
+        raise ConfigError("orbit", "the orbit has no real Floquet multiplier below -1 (not past a period doubling)")
+    k = cand[np.argmax(np.abs(mu[cand]))]
+    sh = _Shooting(flow, orbit.t0, orbit.scale, 1, opt.fd_step, orbit.y0)
+    v = np.real(vec[:, k])
+    v /= np.max(np.abs(v))
+    y = sh.full(orbit.y0[sh.free] / orbit.scale[sh.free] + amplitude * v)
+    if settle_periods:
+        y = flow(y, orbit.t0, flow.steps * 2 * (settle_periods // 2 + settle_periods % 2))
+    flow2 = FlowMap(flow.system, 2 * flow.period, steps=2 * flow.steps, mesh=flow.mesh,
+                    locate_switches=flow.locate)  # fmt: skip
+    out = find_periodic_orbit(flow.system, y0=y, t0=orbit.t0, flow=flow2, scale=orbit.scale,
+                              options=replace(opt, settle_periods=0))  # fmt: skip
+    half = flow(out.y0, out.t0)
+    if np.max(np.abs((half - out.y0) / out.scale)) <= 1e3 * opt.tol:
+        raise SimulationError("the period-2 shooting converged onto the period-1 orbit: start further past the "
+                              "period doubling or with a larger amplitude")  # fmt: skip
+    return out
+
+
+__all__ = ["period_doubled_orbit", "forcing_period", "FlowMap", "ShootingOptions", "PeriodicOrbit", "find_periodic_orbit",
            "floquet_multipliers", "state_scale", "monodromy_from"]  # fmt: skip

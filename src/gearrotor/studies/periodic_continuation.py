@@ -174,8 +174,9 @@ class _Problem:
     """Residuals and Jacobians of the shooting problem along the parameter."""
 
     def __init__(self, system_of: Callable[[float], "System"], p0: float, p1: float, orbit: PeriodicOrbit,
-                 opts: ContinuationOptions, steps: int):  # fmt: skip
+                 opts: ContinuationOptions, steps: int, periods: int = 1):  # fmt: skip
         self.system_of, self.p0, self.width = system_of, p0, abs(p1 - p0)
+        self.periods = int(periods)
         self.opts = opts
         self.steps = steps
         # the state's unknowns are weighted by 1 / sqrt(their number) in the arclength: a unit
@@ -197,7 +198,8 @@ class _Problem:
             if len(self._flows) > 6:
                 self._flows.pop(next(iter(self._flows)))
             sys = self.system_of(p)
-            self._flows[p] = FlowMap(sys, forcing_period(sys), steps=self.steps, mesh=self.shoot_opts.mesh)
+            self._flows[p] = FlowMap(sys, self.periods * forcing_period(sys), steps=self.steps,
+                                     mesh=self.shoot_opts.mesh)  # fmt: skip
         return self._flows[p]
 
     def shooting(self, p: float) -> _Shooting:
@@ -244,7 +246,7 @@ def _tangent(J: np.ndarray, row: np.ndarray | None, previous: np.ndarray | None)
 def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float, *, parameter: str = "parameter",
                     options: ContinuationOptions | None = None, orbit: PeriodicOrbit | None = None,
                     y0: np.ndarray | None = None, checkpoint: str | os.PathLike | None = None,
-                    progress: bool = False) -> Branch:  # fmt: skip
+                    periods: int = 1, progress: bool = False) -> Branch:  # fmt: skip
     """Continue the periodic orbit of ``system_of(p0)`` in the parameter until it leaves [p0, p1].
 
     Parameters
@@ -263,6 +265,9 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     checkpoint : path, optional
         netCDF file of the branch so far, rewritten after every point; if it exists, the
         continuation resumes from its last point (same arguments expected).
+    periods : int
+        The orbits' period in forcing periods (2 for the branch born at a period doubling,
+        started from :func:`gearrotor.analysis.periodic.period_doubled_orbit`).
 
     Returns
     -------
@@ -277,14 +282,17 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     for p in (p0, p1):
         f = FlowMap(system_of(p), samples_per_period=opts.shooting.samples_per_period, mesh=opts.shooting.mesh)
         steps = max(steps, f.steps)
-    steps = int(math.ceil(steps / opts.shooting.segments) * opts.shooting.segments)
+    if isinstance(periods, bool) or not isinstance(periods, int) or periods < 1:
+        raise ConfigError("continuation.periods", f"expected an integer >= 1, got {periods!r}")
+    steps = int(math.ceil(steps * periods / opts.shooting.segments) * opts.shooting.segments)
     resume = _load_checkpoint(checkpoint)
     if orbit is None and resume is None:
         orbit = find_periodic_orbit(sys0, y0=y0, options=opts.shooting,
-                                    flow=FlowMap(sys0, steps=steps, mesh=opts.shooting.mesh))  # fmt: skip
+                                    flow=FlowMap(sys0, periods * forcing_period(sys0), steps=steps,
+                                                 mesh=opts.shooting.mesh))  # fmt: skip
     if resume is not None:
-        orbit = _orbit_from(resume, system_of, steps, opts)
-    prob = _Problem(system_of, p0, p1, orbit, opts, steps)
+        orbit = _orbit_from(resume, system_of, steps, opts, periods)
+    prob = _Problem(system_of, p0, p1, orbit, opts, steps, periods)
     sign = 1.0 if p1 > p0 else -1.0
     sh = prob.sh0
     nf = sh.nf
@@ -526,7 +534,7 @@ def _branch(records: list[dict], parameter: str, opts: ContinuationOptions, prob
         data["bif_arclength"] = ("bifurcation", np.array([b["arclength"] for b in bifs]))
         for m in opts.metrics:
             data[f"bif_{m}"] = ("bifurcation", np.array([b[m] for b in bifs]))
-    ds = xr.Dataset(data, attrs={"parameter": parameter, "t0": prob.t0, "steps_per_period": prob.steps,
+    ds = xr.Dataset(data, attrs={"parameter": parameter, "t0": prob.t0, "steps_per_period": prob.steps, "periods": prob.periods,
                                  "p0": prob.p0, "width": prob.width})  # fmt: skip
     ds["scale"] = ("state", prob.D / prob.weight)
     # what a resumed continuation needs: the unknowns, the last tangent and step
@@ -567,11 +575,11 @@ def _load_checkpoint(path):
             "t0": float(d.attrs["t0"])}
 
 
-def _orbit_from(resume, system_of, steps, opts) -> PeriodicOrbit:
+def _orbit_from(resume, system_of, steps, opts, periods) -> PeriodicOrbit:
     """A stand-in first orbit for a resumed branch (its state, scale and t0)."""
     r0 = resume["records"][0]
     sys = system_of(r0["p"])
-    flow = FlowMap(sys, steps=steps, mesh=opts.shooting.mesh)
+    flow = FlowMap(sys, periods * forcing_period(sys), steps=steps, mesh=opts.shooting.mesh)
     return PeriodicOrbit(np.asarray(r0["y0"]), resume["t0"], flow.period, r0["mu"], np.empty(0), np.empty((0, 0)),
                          resume["scale"], 0.0, 0, flow)  # fmt: skip
 
