@@ -22,7 +22,8 @@ Every point carries its Floquet multipliers and stability. Between two points:
 - Neimark-Sacker: the number of complex multipliers outside the unit circle changes;
 - both located by linear interpolation in s of the modulus minus 1 of the crossing multiplier.
 
-Branch switching at a period doubling (continuing the period-2 orbit) is not implemented.
+Branch switching at a period doubling: start the period-2 branch from
+:func:`gearrotor.analysis.periodic.period_doubled_orbit` with ``periods=2``.
 
 The parameter is whatever ``system_of(p)`` makes of it (speed, torque, bow, damping,
 backlash); with the speed, the period changes along the branch and the number of RK4 steps per
