@@ -242,6 +242,10 @@ class ShootingOptions:
         The mesh whose metrics :meth:`PeriodicOrbit.summary` gives.
     stability_tol : float
         A multiplier counts as outside the unit circle above 1 + ``stability_tol`` (-).
+    stall_tol : float
+        Also converged where the residual stops decreasing below this (-): the floor left by
+        the kinks of the discrete map (contact changes stepped over) or by the slow drift of
+        a free mean speed (``torque`` law, whose orbit is periodic only to that drift).
     """
 
     segments: int = 1
@@ -253,6 +257,7 @@ class ShootingOptions:
     min_samples: int = 256
     mesh: int = 0
     stability_tol: float = 1e-5
+    stall_tol: float = 1e-6
 
     def __post_init__(self):
         for key in ("segments", "max_iter", "samples_per_period", "min_samples"):
@@ -534,7 +539,7 @@ def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np
         X = np.concatenate(xs)
     else:
         X = x0
-    X, J, blocks, res, it = newton(sh, X, opt.tol, opt.max_iter)
+    X, J, blocks, res, it = newton(sh, X, opt.tol, opt.max_iter, opt.stall_tol)
     yfull = sh.full(X[: sh.nf])
     M = monodromy_from(blocks)
     mu, triv = floquet_multipliers(M, flow, yfull, t0, D, sh.free)
@@ -542,17 +547,22 @@ def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np
                          opt.stability_tol)
 
 
-def newton(sh: _Shooting, X: np.ndarray, tol: float, max_iter: int):
+def newton(sh: _Shooting, X: np.ndarray, tol: float, max_iter: int, stall_tol: float = 1e-6):
     """Gauss-Newton on the shooting residuals and the phase condition; returns
-    (X, J, blocks, residual, iterations) with J and blocks at the returned X."""
+    (X, J, blocks, residual, iterations) with J and blocks at the returned X.
+
+    Converged when the largest scaled residual is at most ``tol``, or when it stalls (a step
+    that reduces it by less than a tenth) at most ``stall_tol``: the floor that the kinks of
+    the discrete map, or the slow drift of a free mean speed (``torque`` law), leave.
+    """
     row = sh.phase_row()
     target = X[row.astype(bool)].copy() if row is not None else None
+    r = sh.residual(X)
     for it in range(max_iter + 1):
-        r = sh.residual(X)
-        J, blocks = sh.jacobian(X)
-        err = float(np.max(np.abs(r)))
         if not np.all(np.isfinite(r)):
             raise SimulationError("shooting diverged (a non-finite state)")
+        err = float(np.max(np.abs(r)))
+        J, blocks = sh.jacobian(X)
         if err <= tol:
             return X, J, blocks, err, it
         if it == max_iter:
@@ -563,18 +573,20 @@ def newton(sh: _Shooting, X: np.ndarray, tol: float, max_iter: int):
         else:
             A, b = J, r
         dX = _gauss_newton_step(A, b)
-        # backtracking on the residual
-        lam = 1.0
+        lam, Xn, rn = 1.0, X, r  # backtracking on the residual
         for _ in range(6):
             Xn = X + lam * dX
             try:
                 rn = sh.residual(Xn)
             except SimulationError:
                 rn = np.array([np.inf])
-            if np.all(np.isfinite(rn)) and np.max(np.abs(rn)) < max(err, 1e-300) * (1 - 1e-4 * lam) or lam < 0.1:
+            if np.all(np.isfinite(rn)) and np.max(np.abs(rn)) < err * (1 - 1e-4 * lam) or lam < 0.1:
                 break
             lam *= 0.5
-        X = Xn
+        en = float(np.max(np.abs(rn))) if np.all(np.isfinite(rn)) else math.inf
+        if en > 0.9 * err and err <= stall_tol:
+            return X, J, blocks, err, it  # stalled at the floor
+        X, r = Xn, rn
     raise SimulationError(f"shooting did not converge in {max_iter} Newton iterations (residual {err:.3g} of the "
                           "state scale): start closer to the orbit (more settle_periods) or use more segments")  # fmt: skip
 
