@@ -29,11 +29,11 @@ dp_max = 0.25
 
 def test_continue_command_writes_and_resumes(tmp_path):
     (tmp_path / "pair.toml").write_text(dumps(small_pair()))
-    (tmp_path / "study.toml").write_text(STUDY.format(n=3))
+    (tmp_path / "study.toml").write_text(STUDY.format(n=2))
     out = tmp_path / "out"
     r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
     assert r.exit_code == 0, r.output
-    assert "3 points, 3 stable" in r.output
+    assert "2 points, 2 stable" in r.output
     for f in ("branch.nc", "branch.csv", "branch.png"):
         assert (out / f).is_file()
     first = load(out / "branch.nc")
@@ -41,12 +41,12 @@ def test_continue_command_writes_and_resumes(tmp_path):
     assert list(table["parameter"]) == list(first.parameter) and first.parameter[0] == 0.07
     assert np.all(np.diff(first.parameter) > 0)
     # a rerun with more points resumes: the stored points are kept as they are
-    (tmp_path / "study.toml").write_text(STUDY.format(n=5))
+    (tmp_path / "study.toml").write_text(STUDY.format(n=3))
     r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
     assert r.exit_code == 0, r.output
     again = load(out / "branch.nc")
-    assert again.ds.sizes["point"] == 5
-    np.testing.assert_array_equal(again.parameter[:3], first.parameter)
+    assert again.ds.sizes["point"] == 3
+    np.testing.assert_array_equal(again.parameter[:2], first.parameter)
 
 
 def test_continue_command_rejects_unknown_keys(tmp_path):

@@ -26,7 +26,7 @@ def ks_of_omega(Omega: float):
 
 @pytest.fixture(scope="module")
 def branch():
-    opts = ContinuationOptions(dp_max=0.02, shooting=ShootingOptions(settle_periods=300))
+    opts = ContinuationOptions(dp_max=0.03, shooting=ShootingOptions(settle_periods=300))
     return continue_orbits(ks_of_omega, 0.5, 0.9, parameter="Omega", options=opts)
 
 

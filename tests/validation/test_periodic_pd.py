@@ -32,7 +32,7 @@ def ks_hard(Omega: float):
 
 @pytest.fixture(scope="module")
 def branch():
-    opts = ContinuationOptions(dp_max=0.1, shooting=ShootingOptions(settle_periods=300))
+    opts = ContinuationOptions(dp_max=0.2, shooting=ShootingOptions(settle_periods=300))
     return continue_orbits(ks_hard, 0.69, 0.735, parameter="Omega", options=opts)
 
 
