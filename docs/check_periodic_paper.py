@@ -56,8 +56,8 @@ def main():
     print(f"  time integration's mean input speed: {offset:+.2e} relative to nominal")
     d = ds["dte"].isel(mesh=0).values
     n_rev = int(round(12 * 0.03 / (1 + offset) / 1e-5))  # 12 revolutions at the actual speed
-    print(f"  DTE RMS over 12 actual revolutions: {np.std(d[:n_rev]):.6e}, {100 * (np.std(d[:n_rev]) / so['dte_rms'] - 1):+.4f} %"
-          " against the orbit")
+    rms = float(np.std(d[:n_rev]))
+    print(f"  DTE RMS over 12 actual revolutions: {rms:.6e}, {100 * (rms / so['dte_rms'] - 1):+.4f} % against the orbit")
     s2 = replace(s, drive=replace(s.drive, input_speed=s.drive.input_speed * (1 + offset))).validate()
     so2 = orbit_of(s2).summary()
     for k in KEYS:
@@ -81,7 +81,8 @@ def main():
     print(f"  separated fraction {oa.summary()['separated_fraction']}, trivial multipliers {oa.trivial}")
     for mu in oa.multipliers[:8]:
         e = ex[np.argmin(np.abs(ex - mu))]
-        print(f"  {mu:.6f} vs exp(lambda T) {e:.6f}: |difference| {abs(mu - e):.1e} ({abs(mu - e) / abs(e):.1e} relative)")
+        d = abs(mu - e)
+        print(f"  {mu:.6f} vs exp(lambda T) {e:.6f}: |difference| {d:.1e} ({d / abs(e):.1e} relative)")
 
 
 if __name__ == "__main__":

@@ -456,7 +456,8 @@ def _estimate_study(spec, strict: bool, force: bool, workers: int | None) -> Non
 
 @main.command("continue", short_help="Continue periodic orbits in a parameter: folds, period doublings, stability.")
 @click.argument("study_file", metavar="STUDY.toml", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(path_type=Path), required=True, help="Output folder (resumed if it holds a branch).")
+@click.option("--out", type=click.Path(path_type=Path), required=True,
+              help="Output folder (resumed if it holds a branch).")
 @_progress_option
 def continue_(study_file, out, no_progress):
     """Continue the periodic orbits of STUDY.toml into DIR (gearrotor.studies.periodic_spec).

@@ -386,7 +386,8 @@ class _Shooting:
     def __init__(self, flow: FlowMap, t0: float, scale: np.ndarray, segments: int, fd_step: float,
                  fixed: np.ndarray):  # fmt: skip
         if flow.steps % segments:
-            raise ConfigError("periodic.segments", f"{segments} segments do not divide the {flow.steps} steps per period")
+            raise ConfigError("periodic.segments",
+                              f"{segments} segments do not divide the {flow.steps} steps per period")
         self.flow, self.t0, self.D, self.m, self.h = flow, t0, scale, segments, fd_step
         self.N = 2 * flow.n
         held = flow.held
@@ -627,5 +628,6 @@ def period_doubled_orbit(orbit: PeriodicOrbit, *, amplitude: float = 0.05, settl
     return out
 
 
-__all__ = ["period_doubled_orbit", "forcing_period", "FlowMap", "ShootingOptions", "PeriodicOrbit", "find_periodic_orbit",
+__all__ = ["period_doubled_orbit", "forcing_period",
+           "FlowMap", "ShootingOptions", "PeriodicOrbit", "find_periodic_orbit",
            "floquet_multipliers", "state_scale", "monodromy_from"]  # fmt: skip

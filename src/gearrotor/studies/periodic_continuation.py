@@ -43,7 +43,7 @@ import numpy as np
 
 from ..analysis.base import AnalysisResult
 from ..analysis.periodic import (FlowMap, PeriodicOrbit, ShootingOptions, _Shooting, find_periodic_orbit,
-                                 floquet_multipliers, forcing_period, monodromy_from, newton)  # fmt: skip
+                                 floquet_multipliers, forcing_period, monodromy_from)  # fmt: skip
 from ..errors import ConfigError, SimulationError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -296,7 +296,6 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     prob = _Problem(system_of, p0, p1, orbit, opts, steps, periods)
     sign = 1.0 if p1 > p0 else -1.0
     sh = prob.sh0
-    nf = sh.nf
     records: list[dict] = []
     if resume is not None:
         records = resume["records"]
@@ -351,7 +350,8 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
             records.append(_record(prob, u, blocks, s_acc, opts))
             records[-1]["tau_p"] = float(tau[-1])
             bar.update(1)
-            ds = min(ds_eff * 1.5, opts.ds_max) if its <= 4 else (min(ds_eff * 1.2, opts.ds_max) if its <= 6 else ds_eff * 0.7)
+            grow = 1.5 if its <= 4 else (1.2 if its <= 6 else 0.7)
+            ds = min(ds_eff * grow, opts.ds_max)
             ds = max(ds, opts.ds_min)
             _save_checkpoint(checkpoint, records, tau, ds, parameter, prob)
             p = records[-1]["p"]
@@ -436,7 +436,8 @@ def _record(prob: _Problem, u: np.ndarray, blocks: list, s: float, opts: Continu
     y = sh.full(u[: sh.nf])
     M = monodromy_from(blocks)
     mu, triv = floquet_multipliers(M, sh.flow, y, prob.t0, prob.D, sh.free)
-    orbit = PeriodicOrbit(y, prob.t0, sh.flow.period, mu, triv, M, prob.D / prob.weight, 0.0, 0, sh.flow, opts.shooting.mesh,
+    orbit = PeriodicOrbit(y, prob.t0, sh.flow.period, mu, triv, M, prob.D / prob.weight, 0.0, 0, sh.flow,
+                          opts.shooting.mesh,
                           opts.shooting.min_samples, opts.shooting.stability_tol)  # fmt: skip
     summ = orbit.summary()
     return {"p": p, "s": s, "x": u[:-1].copy(), "y0": y, "mu": mu, "stable": orbit.stable,
@@ -535,7 +536,8 @@ def _branch(records: list[dict], parameter: str, opts: ContinuationOptions, prob
         data["bif_arclength"] = ("bifurcation", np.array([b["arclength"] for b in bifs]))
         for m in opts.metrics:
             data[f"bif_{m}"] = ("bifurcation", np.array([b[m] for b in bifs]))
-    ds = xr.Dataset(data, attrs={"parameter": parameter, "t0": prob.t0, "steps_per_period": prob.steps, "periods": prob.periods,
+    ds = xr.Dataset(data, attrs={"parameter": parameter, "t0": prob.t0, "steps_per_period": prob.steps,
+                                 "periods": prob.periods,
                                  "p0": prob.p0, "width": prob.width})  # fmt: skip
     ds["scale"] = ("state", prob.D / prob.weight)
     # what a resumed continuation needs: the unknowns, the last tangent and step
