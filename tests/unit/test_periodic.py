@@ -140,3 +140,13 @@ def test_multiple_shooting_gives_the_same_orbit(ks_lower):
                              options=ShootingOptions(segments=4, settle_periods=0))  # fmt: skip
     assert np.max(np.abs((o2.y0 - orbit.y0) / orbit.scale)) <= 1e-6
     np.testing.assert_allclose(np.abs(o2.multipliers[:6]), np.abs(orbit.multipliers[:6]), atol=1e-6)
+
+
+def test_threaded_jacobian_is_the_same(ks_lower):
+    s, orbit = ks_lower
+    from gearrotor.analysis.periodic import _Shooting
+
+    one = _Shooting(orbit.flow, 0.0, orbit.scale, 1, 1e-6, orbit.y0)
+    two = _Shooting(orbit.flow, 0.0, orbit.scale, 1, 1e-6, orbit.y0, threads=2)
+    x = orbit.y0[one.free] / orbit.scale[one.free]
+    np.testing.assert_array_equal(one.jacobian(x)[0], two.jacobian(x)[0])

@@ -242,6 +242,9 @@ class ShootingOptions:
         The mesh whose metrics :meth:`PeriodicOrbit.summary` gives.
     stability_tol : float
         A multiplier counts as outside the unit circle above 1 + ``stability_tol`` (-).
+    threads : int
+        Threads for the columns of the finite-difference Jacobian (the integrator runs
+        without the GIL); 1 by default.
     stall_tol : float
         Also converged where the residual stops decreasing below this (-): the floor left by
         the kinks of the discrete map (contact changes stepped over) or by the slow drift of
@@ -258,9 +261,10 @@ class ShootingOptions:
     mesh: int = 0
     stability_tol: float = 1e-5
     stall_tol: float = 1e-6
+    threads: int = 1
 
     def __post_init__(self):
-        for key in ("segments", "max_iter", "samples_per_period", "min_samples"):
+        for key in ("segments", "max_iter", "samples_per_period", "min_samples", "threads"):
             v = getattr(self, key)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise ConfigError(f"periodic.{key}", f"expected an integer >= 1, got {v!r}")
@@ -384,7 +388,7 @@ class _Shooting:
     """Residual and Jacobian of (multiple) shooting on the free, scaled components."""
 
     def __init__(self, flow: FlowMap, t0: float, scale: np.ndarray, segments: int, fd_step: float,
-                 fixed: np.ndarray):  # fmt: skip
+                 fixed: np.ndarray, threads: int = 1):  # fmt: skip
         if flow.steps % segments:
             raise ConfigError("periodic.segments",
                               f"{segments} segments do not divide the {flow.steps} steps per period")
@@ -396,6 +400,7 @@ class _Shooting:
         self.seg_steps = flow.steps // segments
         self.pin = flow.phase_index
         self.nf = self.free.size
+        self.threads = max(1, int(threads))
 
     def full(self, x: np.ndarray) -> np.ndarray:
         y = self.fixed.copy()
@@ -417,12 +422,25 @@ class _Shooting:
         return np.concatenate(r)
 
     def segment_jacobian(self, x: np.ndarray, j: int) -> np.ndarray:
-        J = np.empty((self.nf, self.nf))
-        for k in range(self.nf):
+        """Central differences, column by column (in ``threads`` threads: the compiled
+        integrator releases the GIL; the columns are the same whatever the number)."""
+        def column(k):
             xp, xm = x.copy(), x.copy()
             xp[k] += self.h
             xm[k] -= self.h
-            J[:, k] = (self.segment(xp, j) - self.segment(xm, j)) / (2 * self.h)
+            return (self.segment(xp, j) - self.segment(xm, j)) / (2 * self.h)
+
+        J = np.empty((self.nf, self.nf))
+        if self.threads > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self.flow._simulation(self.seg_steps, 0)  # built before the threads share it
+            with ThreadPoolExecutor(self.threads) as pool:
+                for k, col in enumerate(pool.map(column, range(self.nf))):
+                    J[:, k] = col
+        else:
+            for k in range(self.nf):
+                J[:, k] = column(k)
         return J
 
     def jacobian(self, X: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -530,7 +548,7 @@ def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np
         y = flow(y, t0, flow.steps * opt.settle_periods)
         # the forcing repeats after whole periods: the state reached stands for the phase at t0
     D = state_scale(flow, y, t0) if scale is None else scale
-    sh = _Shooting(flow, t0, D, opt.segments, opt.fd_step, y)
+    sh = _Shooting(flow, t0, D, opt.segments, opt.fd_step, y, opt.threads)
     x0 = y[sh.free] / D[sh.free]
     if opt.segments > 1:  # the segment starts from one integration
         xs, yy = [x0], y

@@ -204,7 +204,8 @@ class _Problem:
         return self._flows[p]
 
     def shooting(self, p: float) -> _Shooting:
-        return _Shooting(self.flow(p), self.t0, self.D, self.shoot_opts.segments, self.shoot_opts.fd_step, self.fixed)
+        return _Shooting(self.flow(p), self.t0, self.D, self.shoot_opts.segments, self.shoot_opts.fd_step, self.fixed,
+                         self.shoot_opts.threads)  # fmt: skip
 
     def residual(self, u: np.ndarray) -> np.ndarray:
         return self.shooting(self.p(u[-1])).residual(u[:-1])
