@@ -54,3 +54,16 @@ def test_continue_command_rejects_unknown_keys(tmp_path):
     (tmp_path / "study.toml").write_text(STUDY.format(n=3) + "bogus = 1\n")
     r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(tmp_path / "o")])
     assert r.exit_code != 0 and "bogus" in r.output
+
+
+def test_branch_file_loads_in_a_fresh_process(tmp_path):
+    import subprocess
+    import sys
+
+    (tmp_path / "pair.toml").write_text(dumps(small_pair()))
+    (tmp_path / "study.toml").write_text(STUDY.format(n=1))
+    out = tmp_path / "out"
+    assert CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out)]).exit_code == 0
+    code = f"import gearrotor.analysis as a; print(type(a.load({str(out / 'branch.nc')!r})).__name__)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.stdout.strip() == "Branch", r.stderr

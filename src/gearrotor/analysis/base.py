@@ -79,6 +79,8 @@ class AnalysisResult:
         with xr.open_dataset(path, engine="netcdf4") as ds:
             ds = ds.load()
         kind = ds.attrs.get("analysis", "")
+        if kind and kind not in KINDS:
+            from .. import studies  # noqa: F401  (registers the kinds of the study results)
         target = KINDS.get(kind, cls) if cls is AnalysisResult else cls
         if target is AnalysisResult or (cls is not AnalysisResult and kind != cls.kind):
             raise ValueError(f"{path}: not a gearrotor {cls.kind or 'analysis'} result (analysis = {kind!r})")
