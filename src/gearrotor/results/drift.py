@@ -17,7 +17,11 @@ import math
 import numpy as np
 
 #: Largest relative deviation of a gear's mean speed from its nominal speed before a run is
-#: reported as drifting (-). A healthy or bowed run of the paper's system stays below 1e-4.
+#: reported as drifting (-). The paper's cases stay well below it: 1.2e-7 healthy, and with a
+#: pinion-shaft bow 5.5e-4, 1.6e-3 and 2.7e-3 for 0.01, 0.03 and 0.05 mm (the torque law leaves
+#: the train's rigid rotation free, and the start-up from the healthy equilibrium settles it
+#: slightly above nominal, in proportion to the bow; the reference implementation reports the
+#: same offset, docs/validation.md), 2.6e-5 with both shafts bent by 0.01 mm.
 DRIFT_TOLERANCE = 0.01
 
 
