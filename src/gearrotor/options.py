@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from .errors import ConfigError
+from .dynamics.reduction import Reduction
 from .solvers.base import SolverOptions
 
 
@@ -27,6 +28,10 @@ class SimulationOptions:
         Integrator and its step or tolerances.
     with_velocity : bool
         Also record the velocities of every DOF.
+    reduction : Reduction or None
+        Integrate a reduced-order model of the linear structure (Craig-Bampton,
+        :class:`~gearrotor.dynamics.reduction.Reduction`, docs/reduction.md) instead of the
+        full one; the results keep the full node layout. ``None``: the full model.
     """
 
     transient: float = 0.2
@@ -34,6 +39,7 @@ class SimulationOptions:
     sample_dt: float = 10e-6
     solver: SolverOptions = field(default_factory=SolverOptions)
     with_velocity: bool = False
+    reduction: Reduction | None = None
 
     def __post_init__(self):
         for key in ("transient",):
@@ -44,6 +50,8 @@ class SimulationOptions:
             v = getattr(self, key)
             if not (math.isfinite(v) and v > 0):
                 raise ConfigError(f"simulation.{key}", f"must be a positive time in s, got {v!r}")
+        if self.reduction is not None and not isinstance(self.reduction, Reduction):
+            raise ConfigError("simulation.reduction", f"expected a Reduction or None, got {self.reduction!r}")
         if self.sample_dt > self.duration:
             raise ConfigError("simulation.sample_dt", "the output interval is longer than the recorded duration")
 
@@ -53,4 +61,4 @@ class SimulationOptions:
         return int(round(self.duration / self.sample_dt))
 
 
-__all__ = ["SimulationOptions", "SolverOptions"]
+__all__ = ["Reduction", "SimulationOptions", "SolverOptions"]

@@ -69,6 +69,7 @@ class Simulation:
         self.options = options or SimulationOptions()
         self._check_speed(0.0)
         self.assembly: Assembly = assemble(system)
+        self._basis = None
         self._q0: np.ndarray | None = None
         self._frequencies: np.ndarray | None = None
         self._rate: float | None = None
@@ -98,6 +99,24 @@ class Simulation:
         return self._q0
 
     @property
+    def basis(self):
+        """The reduced basis (:class:`~gearrotor.dynamics.reduction.ReducedBasis`) when
+        ``options.reduction`` is set, else None."""
+        if self.options.reduction is not None and self._basis is None:
+            from .dynamics.reduction import reduce
+
+            self._basis = reduce(self.assembly, self.options.reduction, self.system)
+        return self._basis
+
+    def kernel_data(self):
+        """The compiled kernel's data: the full model's, or the reduced one's (docs/reduction.md)."""
+        if self.basis is None:
+            return self.assembly.params()
+        from .dynamics.reduction import reduced_params
+
+        return reduced_params(self.assembly, self.basis)
+
+    @property
     def natural_frequencies(self) -> np.ndarray:
         """Natural frequencies of the linearised healthy system (Hz)."""
         if self._frequencies is None:
@@ -108,8 +127,13 @@ class Simulation:
     def largest_rate(self) -> float:
         """Largest |eigenvalue| of the linearised healthy system (1/s); sets the default step."""
         if self._rate is None:
-            key = _healthy(self.system, with_speed=True)
-            self._rate = _RATES.get(key, lambda: largest_rate(self.assembly, self.equilibrium))
+            if self.basis is not None:
+                from .dynamics.reduction import reduced_largest_rate
+
+                self._rate = reduced_largest_rate(self.assembly, self.basis, self.equilibrium)
+            else:
+                key = _healthy(self.system, with_speed=True)
+                self._rate = _RATES.get(key, lambda: largest_rate(self.assembly, self.equilibrium))
         return self._rate
 
     @property
@@ -119,11 +143,20 @@ class Simulation:
             substeps(self.options.solver.dt, self.options.sample_dt)
             return self.options.solver.dt
         fm = max((self.system.mesh_geometry(m).mesh_frequency for m in self.system.meshes), default=0.0)
+        if self.basis is not None:
+            from .dynamics.reduction import reduced_time_step
+
+            return reduced_time_step(self.largest_rate / (2 * math.pi), fm, self.options.sample_dt)
         return default_time_step(self.largest_rate / (2 * math.pi), fm, self.options.sample_dt,
                                  self.options.solver.locate_switches)  # fmt: skip
 
     def initial_state(self) -> np.ndarray:
-        """State [q, qd] at t = 0: the healthy static equilibrium, zero vibration velocity."""
+        """State [q, qd] at t = 0: the healthy static equilibrium, zero vibration velocity
+        (of a reduced model: [q_r, qd_r], the closest to that, docs/reduction.md)."""
+        if self.basis is not None:
+            from .dynamics.reduction import reduced_initial_state
+
+            return reduced_initial_state(self.assembly, self.basis, self.equilibrium)
         n = self.assembly.n_dof
         y0 = np.zeros(2 * n)
         y0[:n] = self.equilibrium
@@ -145,7 +178,7 @@ class Simulation:
         opt = self.options
         self._check_speed(t0)
         asm = self.assembly
-        P = asm.params()
+        P = self.kernel_data()
         nd, nm, nb = asm.n_dof, asm.mesh_i.shape[0], asm.brg_i.shape[0]
         y = (self.initial_state() if y0 is None else np.array(y0, dtype=float)).copy()
         W, f, mo = work_arrays(asm.n_nodes, nd, nm)
@@ -203,6 +236,9 @@ class Simulation:
                     progress(count * opt.sample_dt)
         time = t0 + (n_tr + np.arange(n_rec)) * opt.sample_dt
         st = {"method": method}
+        if self.basis is not None:
+            b = self.basis
+            st.update(reduction_boundary=b.kind, reduction_cutoff=b.cutoff, reduction_n=b.n_r)
         if method == "rk4":
             st.update(dt=dt, steps=int(stats[0]), split_steps=int(stats[1]), rhs_evaluations=int(stats[2]))
         else:
@@ -252,7 +288,9 @@ def simulate(system: System, options: SimulationOptions | None = None, *, progre
         The model, e.g. ``gearrotor.presets.paper()``.
     options : SimulationOptions, optional
         Times, sampling and solver; keyword arguments (``transient``, ``duration``,
-        ``sample_dt``, ``with_velocity``) override its fields.
+        ``sample_dt``, ``with_velocity``, ``solver``, ``reduction``) override its fields;
+        ``reduction`` may be a :class:`~gearrotor.dynamics.reduction.Reduction`, ``"auto"``
+        (the default reduction) or ``"none"``.
     progress : bool
         Show a progress bar (tqdm).
     store : path-like, optional
@@ -268,7 +306,11 @@ def simulate(system: System, options: SimulationOptions | None = None, *, progre
 
     options = options or SimulationOptions()
     if kwargs:
-        unknown = set(kwargs) - {"transient", "duration", "sample_dt", "with_velocity", "solver"}
+        if isinstance(kwargs.get("reduction"), str):
+            from .dynamics.reduction import Reduction
+
+            kwargs["reduction"] = Reduction.parse(kwargs["reduction"])
+        unknown = set(kwargs) - {"transient", "duration", "sample_dt", "with_velocity", "solver", "reduction"}
         if unknown:
             raise TypeError(f"simulate() got unexpected keyword arguments {sorted(unknown)}")
         options = replace(options, **kwargs)

@@ -64,6 +64,19 @@ class KernelData(NamedTuple):
     ``mass_kind`` is an empty array whose number of dimensions selects the mass solver at
     compile time (1: per node in closed form, 2: general), so that each compiled version of
     the kernel holds only its own solver.
+
+    ``red_kind`` selects the same way between the full model (1 dimension; the ``red_*``
+    arrays are empty) and a reduced one (2 dimensions, :mod:`gearrotor.dynamics.reduction`):
+    the state is then y = [q_r, qd_r], expanded by the basis ``red_T`` (n_dof, n_r; its
+    transpose ``red_Tt``) into the scratch ``red_q``, ``red_qd`` as
+    q = T q_r + c + sum_k (cos phi_k G1_k + sin phi_k G2_k), with the constant static shift
+    ``red_c`` and, per bowed node ``red_gnode[k]`` turned by its actual angle phi_k, the
+    interior static response to its bow ``red_G1``, ``red_G2``; the forces are projected into
+    ``red_f``; ``red_Z1``, ``red_Z2`` are M_r^-1 T^T M0 G1, G2 (the inertia of the turning
+    bow response), ``red_gw`` scratch (cos, sin, speed, angular acceleration per bowed
+    node); ``red_dof`` holds the reduced indices of x, y, theta of the boundary nodes (-1
+    elsewhere); ``red_Minv``, ``red_Ze``, ``ecc`` and ``mee`` the reduced mass solve
+    (:func:`_reduced_accelerations`).
     """
 
     node_f: np.ndarray
@@ -93,6 +106,22 @@ class KernelData(NamedTuple):
     sv: np.ndarray
     cap: np.ndarray
     mass_kind: np.ndarray
+    red_kind: np.ndarray
+    red_T: np.ndarray
+    red_Tt: np.ndarray
+    red_q: np.ndarray
+    red_qd: np.ndarray
+    red_f: np.ndarray
+    red_dof: np.ndarray
+    red_c: np.ndarray
+    red_gnode: np.ndarray
+    red_G1: np.ndarray
+    red_G2: np.ndarray
+    red_Z1: np.ndarray
+    red_Z2: np.ndarray
+    red_gw: np.ndarray
+    red_Minv: np.ndarray
+    red_Ze: np.ndarray
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
@@ -229,41 +258,255 @@ def forces(t, q, qd, P, W, f, mo):
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
-def rhs(t, y, dy, P, W, f, mo):
-    """dy/dt of the first-order state y = [q, qd]."""
-    nd = y.shape[0] // 2
-    q = y[:nd]
-    qd = y[nd:]
-    forces(t, q, qd, P, W, f, mo)
-    for i in range(nd):
-        dy[i] = qd[i]
-    accelerations(t, qd, f, P, W, dy[nd:])
+def _expand_state(t, y, P):
+    """The full state of the reduced one into ``P.red_q``, ``P.red_qd`` (see :class:`KernelData`).
+
+    The products with T are axpy loops over the contiguous rows of T^T. The bow responses
+    have no theta rows, so each node's angle is that of T q_r + c.
+    """
+    nr = y.shape[0] // 2
+    q = P.red_q
+    qd = P.red_qd
+    Tt = P.red_Tt
+    c0 = P.red_c
+    n = q.shape[0]
+    for i in range(n):
+        q[i] = c0[i]
+        qd[i] = 0.0
+    for j in range(nr):
+        a = y[j]
+        b = y[nr + j]
+        row = Tt[j]
+        for i in range(n):
+            q[i] += a * row[i]
+            qd[i] += b * row[i]
+    gnode, nf, dof, gw = P.red_gnode, P.node_f, P.dof, P.red_gw
+    for k in range(gnode.shape[0]):
+        nn = gnode[k]
+        it = dof[nn, 2]
+        phi = nf[nn, NF_OMEGA] * t + 0.5 * nf[nn, NF_ALPHA] * t * t + q[it]
+        phid = nf[nn, NF_OMEGA] + nf[nn, NF_ALPHA] * t + qd[it]
+        c = math.cos(phi)
+        sn = math.sin(phi)
+        gw[k, 0] = c
+        gw[k, 1] = sn
+        gw[k, 2] = phid
+        g1 = P.red_G1[k]
+        g2 = P.red_G2[k]
+        for i in range(n):
+            q[i] += c * g1[i] + sn * g2[i]
+            qd[i] += phid * (c * g2[i] - sn * g1[i])
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
-def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
-    """Write sample ``k`` from the state and the mesh outputs ``mo`` of an evaluation at that state."""
-    nd = y.shape[0] // 2
+def _bow_inertia(P, acc):
+    """Subtract M_r^-1 T^T M0 b'' from the reduced accelerations: the inertia of the turning
+    bow responses, with each bowed node's angular acceleration alpha + theta'' from ``acc``."""
+    gnode, nf, dof, gw, T = P.red_gnode, P.node_f, P.dof, P.red_gw, P.red_T
+    nr = acc.shape[0]
+    for k in range(gnode.shape[0]):
+        row = T[dof[gnode[k], 2]]
+        a = 0.0
+        for j in range(nr):
+            a += row[j] * acc[j]
+        gw[k, 3] = nf[gnode[k], NF_ALPHA] + a
+    for k in range(gnode.shape[0]):
+        c = gw[k, 0]
+        sn = gw[k, 1]
+        w2 = gw[k, 2] * gw[k, 2]
+        phidd = gw[k, 3]
+        ak = -w2 * c - phidd * sn
+        bk = -w2 * sn + phidd * c
+        z1 = P.red_Z1[k]
+        z2 = P.red_Z2[k]
+        for j in range(nr):
+            acc[j] -= ak * z1[j] + bk * z2[j]
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def _project(T, f, out):
+    """out = T^T f (axpy over the contiguous rows of T)."""
+    nr = out.shape[0]
+    for j in range(nr):
+        out[j] = 0.0
+    for i in range(T.shape[0]):
+        a = f[i]
+        if a != 0.0:
+            row = T[i]
+            for j in range(nr):
+                out[j] += a * row[j]
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def _reduced_accelerations(P, W, f, acc):
+    """The reduced accelerations from the full forces ``f`` (overwritten): the eccentric nodes'
+    inertial terms and the nominal inertia forces added on the full rows, projected, then
+    (T^T M0 T + E_r D E_r^T) qdd_r = T^T f' by the Woodbury identity of
+    :func:`gearrotor.dynamics.mass._general_accelerations` with E_r = T^T E (the rows of T at
+    the eccentric DOF): ``red_Minv`` is (T^T M0 T)^-1 with the held DOF's row and column zero,
+    ``red_Ze`` its products with those rows of T and ``mee`` = T_e red_Minv T_e^T."""
+    node_f, dof, ecc, T, Minv, Ze, mee, cap = P.node_f, P.dof, P.ecc, P.red_T, P.red_Minv, P.red_Ze, P.mee, P.cap
+    acc_nom = P.acc_nom
+    nd = f.shape[0]
+    nr = acc.shape[0]
+    ne = ecc.shape[0]
+    for r in range(nd):
+        f[r] -= acc_nom[r]
+    for a in range(ne):
+        i = ecc[a]
+        m = node_f[i, NF_M]
+        e = node_f[i, NF_E]
+        alpha = node_f[i, NF_ALPHA]
+        phid = W[i, _PHID]
+        ca = W[i, _CE]
+        sa = W[i, _SE]
+        mew2 = m * e * phid * phid
+        f[dof[i, 0]] += mew2 * ca + m * e * alpha * sa
+        f[dof[i, 1]] += mew2 * sa - m * e * alpha * ca
+        f[dof[i, 2]] -= m * e * e * alpha
+    fr = P.red_f
+    _project(T, f, fr)
+    for j in range(nr):
+        acc[j] = 0.0
+    for j in range(nr):
+        a = fr[j]
+        if a != 0.0:
+            row = Minv[j]
+            for r in range(nr):
+                acc[r] += a * row[r]
+    if ne > 0:
+        n2 = 2 * ne
+        for a in range(ne):
+            i = ecc[a]
+            mea = node_f[i, NF_M] * node_f[i, NF_E]
+            sa = W[i, _SE]
+            ca = W[i, _CE]
+            for b in range(ne):
+                j = ecc[b]
+                meb = node_f[j, NF_M] * node_f[j, NF_E]
+                sb = W[j, _SE]
+                cb = W[j, _CE]
+                cap[a, b] = mee[3 * a + 2, 3 * b + 2]
+                tu = meb * (-sb * mee[3 * a + 2, 3 * b] + cb * mee[3 * a + 2, 3 * b + 1])
+                if a == b:
+                    tu += 1.0
+                cap[a, ne + b] = tu
+                cap[ne + b, a] = tu
+                uu = mea * meb * (sa * sb * mee[3 * a, 3 * b] - sa * cb * mee[3 * a, 3 * b + 1]
+                                  - ca * sb * mee[3 * a + 1, 3 * b] + ca * cb * mee[3 * a + 1, 3 * b + 1])  # fmt: skip
+                if a == b:
+                    uu -= mea * node_f[i, NF_E]
+                cap[ne + a, ne + b] = uu
+            tx = T[dof[i, 0]]
+            ty = T[dof[i, 1]]
+            tt = T[dof[i, 2]]
+            gx = 0.0
+            gy = 0.0
+            gt = 0.0
+            for r in range(nr):
+                gx += tx[r] * acc[r]
+                gy += ty[r] * acc[r]
+                gt += tt[r] * acc[r]
+            cap[a, n2] = gt
+            cap[ne + a, n2] = mea * (-sa * gx + ca * gy)
+        for a in range(n2):
+            p = a
+            big = abs(cap[a, a])
+            for r in range(a + 1, n2):
+                if abs(cap[r, a]) > big:
+                    big = abs(cap[r, a])
+                    p = r
+            if p != a:
+                for c in range(a, n2 + 1):
+                    tmp = cap[a, c]
+                    cap[a, c] = cap[p, c]
+                    cap[p, c] = tmp
+            piv = cap[a, a]
+            for r in range(a + 1, n2):
+                fac = cap[r, a] / piv
+                if fac != 0.0:
+                    for c in range(a, n2 + 1):
+                        cap[r, c] -= fac * cap[a, c]
+        for a in range(n2 - 1, -1, -1):
+            s = cap[a, n2]
+            for c in range(a + 1, n2):
+                s -= cap[a, c] * cap[c, n2]
+            cap[a, n2] = s / cap[a, a]
+        for a in range(ne):
+            i = ecc[a]
+            wt = cap[a, n2]
+            wu = cap[ne + a, n2] * node_f[i, NF_M] * node_f[i, NF_E]
+            cx = -wu * W[i, _SE]
+            cy = wu * W[i, _CE]
+            zx = Ze[3 * a]
+            zy = Ze[3 * a + 1]
+            zt = Ze[3 * a + 2]
+            for r in range(nr):
+                acc[r] -= wt * zt[r] + cx * zx[r] + cy * zy[r]
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def rhs(t, y, dy, P, W, f, mo):
+    """dy/dt of the first-order state y = [q, qd] (reduced model: y = [q_r, qd_r])."""
+    if P.red_kind.ndim == 2:
+        nr = y.shape[0] // 2
+        _expand_state(t, y, P)
+        forces(t, P.red_q, P.red_qd, P, W, f, mo)
+        for i in range(nr):
+            dy[i] = y[nr + i]
+        _reduced_accelerations(P, W, f, dy[nr:])
+        _bow_inertia(P, dy[nr:])
+    else:
+        nd = y.shape[0] // 2
+        q = y[:nd]
+        qd = y[nd:]
+        forces(t, q, qd, P, W, f, mo)
+        for i in range(nd):
+            dy[i] = qd[i]
+        accelerations(t, qd, f, P, W, dy[nd:])
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def _record_state(q, qd, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
+    nd = q.shape[0]
     for i in range(nd):
-        out_q[k, i] = y[i]
+        out_q[k, i] = q[i]
     if with_velocity:
         for i in range(nd):
-            out_qd[k, i] = y[nd + i]
+            out_qd[k, i] = qd[i]
     for m in range(P.rows.mesh_i.shape[0]):
         for j in range(out_mesh.shape[2]):
             out_mesh[k, m, j] = mo[m, j]
     for b in range(P.rows.brg_i.shape[0]):
         ix = P.dof[P.rows.brg_i[b], 0]
         iy = P.dof[P.rows.brg_i[b], 1]
-        out_brg[k, b, 0] = P.rows.brg_f[b, 0] * y[ix] + P.rows.brg_f[b, 2] * y[nd + ix]
-        out_brg[k, b, 1] = P.rows.brg_f[b, 1] * y[iy] + P.rows.brg_f[b, 3] * y[nd + iy]
+        out_brg[k, b, 0] = P.rows.brg_f[b, 0] * q[ix] + P.rows.brg_f[b, 2] * qd[ix]
+        out_brg[k, b, 1] = P.rows.brg_f[b, 1] * q[iy] + P.rows.brg_f[b, 3] * qd[iy]
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
+    """Write sample ``k`` from the state and the mesh outputs ``mo`` of an evaluation at that state.
+
+    A reduced model writes its expansion by that evaluation (``red_q``, ``red_qd``): the
+    outputs always have the full layout.
+    """
+    if P.red_kind.ndim == 2:
+        _record_state(P.red_q, P.red_qd, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity)
+    else:
+        nd = y.shape[0] // 2
+        _record_state(y[:nd], y[nd:], P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
 def record(t, y, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity):
     """Evaluate the state at (t, y) and write the outputs of sample ``k``."""
-    nd = y.shape[0] // 2
-    forces(t, y[:nd], y[nd:], P, W, f, mo)
+    if P.red_kind.ndim == 2:
+        _expand_state(t, y, P)
+        forces(t, P.red_q, P.red_qd, P, W, f, mo)
+    else:
+        nd = y.shape[0] // 2
+        forces(t, y[:nd], y[nd:], P, W, f, mo)
     record_from(y, P, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity)
 
 
@@ -272,9 +515,10 @@ def record(t, y, P, W, f, mo, out_q, out_qd, out_mesh, out_brg, k, with_velocity
 def next_switch_time(t, y, P):
     """Earliest predicted stiffness switch of any mesh after ``t`` (s); +inf if none."""
     nd = y.shape[0] // 2
+    dof = P.red_dof if P.red_kind.ndim == 2 else P.dof  # the mesh nodes are boundary nodes of a reduced model
     ts = math.inf
     for m in range(P.rows.mesh_i.shape[0]):
-        tm = next_switch(P.rows.mesh_f[m], P.rows.mesh_i[m], t, y[:nd], y[nd:], P.node_f, P.dof)
+        tm = next_switch(P.rows.mesh_f[m], P.rows.mesh_i[m], t, y[:nd], y[nd:], P.node_f, dof)
         if tm < ts:
             ts = tm
     return ts
@@ -294,9 +538,10 @@ def hold_stiffness(t, y, P, h, used):
     any mode changed (and updates ``used``).
     """
     nd = y.shape[0] // 2
+    dof = P.red_dof if P.red_kind.ndim == 2 else P.dof
     changed = False
     for m in range(P.rows.mesh_i.shape[0]):
-        mode = mode_ahead(P.rows.mesh_f[m], P.rows.mesh_i[m], t, y[:nd], y[nd:], P.node_f, P.dof, 0.5 * h)
+        mode = mode_ahead(P.rows.mesh_f[m], P.rows.mesh_i[m], t, y[:nd], y[nd:], P.node_f, dof, 0.5 * h)
         P.mesh_mode[m] = mode
         if used[m] != mode:
             changed = True
@@ -317,6 +562,20 @@ def state_ok(y, P, limit):
     for i in range(y.shape[0]):
         if not np.isfinite(y[i]):
             return False
+    if P.red_kind.ndim == 2:  # without the turning bow response (bounded by the bow)
+        qr = P.red_q
+        n = qr.shape[0]
+        for i in range(n):
+            qr[i] = P.red_c[i]
+        for j in range(P.red_Tt.shape[0]):
+            a = y[j]
+            row = P.red_Tt[j]
+            for i in range(n):
+                qr[i] += a * row[i]
+        for i in range(P.dof.shape[0]):
+            if abs(qr[P.dof[i, 0]]) > limit or abs(qr[P.dof[i, 1]]) > limit:
+                return False
+        return True
     for i in range(P.dof.shape[0]):
         if abs(y[P.dof[i, 0]]) > limit or abs(y[P.dof[i, 1]]) > limit:
             return False
@@ -328,10 +587,13 @@ def work_arrays(n_nodes: int, n_dof: int, n_meshes: int) -> tuple[np.ndarray, np
     return np.zeros((n_nodes, N_WORK)), np.zeros(n_dof), np.zeros((max(n_meshes, 1), N_MO))
 
 
-def evaluate_rhs(asm, t: float, y: np.ndarray) -> np.ndarray:
-    """dy/dt of the compiled right-hand side at (t, y), from Python (allocates; for tests and tools)."""
+def evaluate_rhs(asm, t: float, y: np.ndarray, P: KernelData | None = None) -> np.ndarray:
+    """dy/dt of the compiled right-hand side at (t, y), from Python (allocates; for tests and tools).
+
+    ``P``: the kernel data (default ``asm.params()``; a reduced model's for its reduced state).
+    """
     y = np.ascontiguousarray(y, dtype=float)
     W, f, mo = work_arrays(asm.n_nodes, asm.n_dof, asm.mesh_i.shape[0])
     dy = np.empty_like(y)
-    rhs(t, y, dy, asm.params(), W, f, mo)
+    rhs(t, y, dy, asm.params() if P is None else P, W, f, mo)
     return dy

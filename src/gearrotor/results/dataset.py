@@ -123,6 +123,9 @@ def static_parts(system: "System", asm: "Assembly", options: "SimulationOptions"
         "rhs_evaluations": int(stats.get("rhs_evaluations", 0)),
         "transient": options.transient,
     }
+    for key in ("reduction_boundary", "reduction_cutoff", "reduction_n"):
+        if key in stats:
+            attrs[key] = stats[key]
     if any(m.kinematics == "paper" for m in system.meshes):
         attrs["note"] = "mesh kinematics 'paper': the seed's equations as printed (not conservative)"
     return data, coords, attrs

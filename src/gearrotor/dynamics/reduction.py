@@ -1,0 +1,421 @@
+"""Reduced-order models of the linear structure: Craig-Bampton with static corrections (docs/reduction.md).
+
+The structure (shafts, bearings) is linear; the nonlinear forces (meshes, the eccentric
+inertia, a held drive angle) act on a few DOF. The full displacement vector is written
+
+    q = T q_r,    T = [[I, 0], [Psi, Phi_i V]]   (boundary rows first in the notation)
+
+with the boundary DOF kept as physical coordinates (identity columns), the static
+constraint modes Psi = -K_ii^-1 K_ib, the fixed-interface modes Phi_i (M-normalised, frequency
+up to the cutoff) and static-correction vectors V (the interior static response to gravity,
+to a torque at an interior torque node, and the rotating bow shapes and their static
+responses), made M_ii-orthogonal to Phi_i and to each other. K is the shaft stiffness plus the
+bearings' (the linear force elements); M is the healthy M0.
+
+The compiled kernel evaluates the full forces at the expanded state and projects them,
+f_r = T^T f; the reduced mass matrix is T^T M0 T plus the eccentric couplings at the boundary
+nodes (their x, y, theta are identity columns of T), solved by the same Woodbury identity as
+the full general mass solver (:mod:`gearrotor.dynamics.mass`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .._memo import Memo
+from ..errors import ConfigError
+from .layout import NF_E, PI_HELD
+
+BOUNDARIES = ("nonlinear", "forces")
+#: Default number of mesh harmonics resolved by the fixed-interface modes: the cutoff is
+#: HARMONICS times the highest mesh frequency (docs/reduction.md, "Cutoff").
+HARMONICS = 6.0
+
+_BASES = Memo(8)
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """A Craig-Bampton reduction of the linear structure (docs/reduction.md).
+
+    Parameters
+    ----------
+    cutoff : float or None
+        Highest frequency of the fixed-interface modes kept (Hz); ``math.inf`` keeps them
+        all (the reduced model then spans the full one). ``None``: ``harmonics`` times the
+        highest nominal mesh frequency.
+    harmonics : float
+        Number of mesh harmonics for the default cutoff.
+    boundary : str
+        ``"nonlinear"`` (default): the physical DOF are those the nonlinear forces act on:
+        x, y, theta of the mesh nodes and the eccentric nodes, and the held theta of a
+        ``speed`` drive; the bearings and torques (linear) act through the expansion.
+        ``"forces"``: also x, y, theta of the bearing and torque nodes.
+    """
+
+    cutoff: float | None = None
+    harmonics: float = HARMONICS
+    boundary: str = "nonlinear"
+
+    def __post_init__(self):
+        if self.cutoff is not None:
+            c = self.cutoff
+            if isinstance(c, bool) or not isinstance(c, (int, float)) or math.isnan(c) or not c > 0:
+                raise ConfigError("reduction.cutoff", f"must be a positive frequency in Hz (or inf, or None for the "
+                                                      f"default), got {c!r}")  # fmt: skip
+        h = self.harmonics
+        if isinstance(h, bool) or not isinstance(h, (int, float)) or not (math.isfinite(h) and h > 0):
+            raise ConfigError("reduction.harmonics", f"must be a positive number of mesh harmonics, got {h!r}")
+        if self.boundary not in BOUNDARIES:
+            raise ConfigError("reduction.boundary", f"unknown boundary {self.boundary!r}; expected one of {BOUNDARIES}")
+
+    @classmethod
+    def parse(cls, value) -> "Reduction | None":
+        """``"none"`` -> None, ``"auto"`` -> the default :class:`Reduction`, a Reduction as is."""
+        if value is None or isinstance(value, Reduction):
+            return value
+        if isinstance(value, str) and value.strip().lower() in ("none", "auto"):
+            return None if value.strip().lower() == "none" else cls()
+        raise ConfigError("reduction", f"expected 'none', 'auto' or a Reduction, got {value!r}")
+
+    def cutoff_for(self, system) -> float:
+        """The cutoff (Hz) for ``system``: :attr:`cutoff`, or ``harmonics`` times its highest mesh frequency."""
+        if self.cutoff is not None:
+            return float(self.cutoff)
+        fm = max((system.mesh_geometry(m).mesh_frequency for m in system.meshes), default=0.0)
+        if fm <= 0:
+            raise ConfigError("reduction.cutoff", "the system has no mesh to take the default cutoff from: give a cutoff")
+        return self.harmonics * fm
+
+
+@dataclass(frozen=True)
+class ReducedBasis:
+    """The expansion q = T q_r + c + sum_k (cos phi_k G1_k + sin phi_k G2_k) (SI; docs/reduction.md).
+
+    Attributes
+    ----------
+    T : (n_full, n_r) float array
+        The basis; its first ``n_b`` columns are the boundary DOF (identity on their rows),
+        with their static constraint modes; then the fixed-interface modes (M-normalised).
+    boundary : (n_b,) int array
+        The full indices of the boundary DOF, ascending (reduced index = position).
+    c : (n_full,) float array
+        The interior static response to the constant loads (gravity, the constant torques
+        at interior torque nodes) with the boundary held (m, rad).
+    gnode : (n_g,) int array
+        The bowed nodes; ``G1``, ``G2`` (n_g, n_full): the interior static response to the
+        bow of each, turned to 0 and 90 deg (m, rad): with the boundary DOF, the quasi-static
+        response to the bow turning with each node's actual angle is exact.
+    n_modes : int
+        Fixed-interface modes kept.
+    cutoff : float
+        The cutoff used (Hz).
+    mode_frequencies : array
+        Frequencies of the fixed-interface modes kept (Hz).
+    kind : str
+        The boundary choice (``Reduction.boundary``).
+    """
+
+    T: np.ndarray
+    boundary: np.ndarray
+    c: np.ndarray
+    gnode: np.ndarray
+    G1: np.ndarray
+    G2: np.ndarray
+    n_modes: int
+    cutoff: float
+    mode_frequencies: np.ndarray
+    kind: str
+
+    @property
+    def n_r(self) -> int:
+        """Number of reduced coordinates."""
+        return int(self.T.shape[1])
+
+    @property
+    def n_b(self) -> int:
+        """Number of boundary DOF."""
+        return int(self.boundary.size)
+
+    def reduced_index(self, full: int) -> int:
+        """The reduced index of a boundary DOF (full index ``full``), or -1."""
+        k = int(np.searchsorted(self.boundary, full))
+        return k if k < self.boundary.size and self.boundary[k] == full else -1
+
+    def project(self, q: np.ndarray, M: np.ndarray) -> np.ndarray:
+        """The M-orthogonal projection of full displacements ``q`` less the shift ``c`` onto T: q_r."""
+        T = self.T
+        return np.linalg.solve(T.T @ M @ T, T.T @ (M @ (q - self.c)))
+
+    def expand(self, q_r: np.ndarray, angles: np.ndarray | None = None) -> np.ndarray:
+        """Full displacements of q_r, with the bow responses of the bowed nodes turned by
+        ``angles`` (rad, per node of ``gnode``; default: without them, as in the healthy system)."""
+        q = self.T @ q_r + self.c
+        if self.gnode.size and angles is not None:
+            a = np.asarray(angles, dtype=float)
+            q = q + np.cos(a) @ self.G1 + np.sin(a) @ self.G2
+        return q
+
+
+def structure_stiffness(asm) -> np.ndarray:
+    """Dense K of the shafts plus the bearings' stiffness (N/m, N m/rad)."""
+    K = asm.K.toarray()
+    for b in range(asm.brg_i.shape[0]):
+        i = int(asm.brg_i[b])
+        K[asm.dof[i, 0], asm.dof[i, 0]] += asm.brg_f[b, 0]
+        K[asm.dof[i, 1], asm.dof[i, 1]] += asm.brg_f[b, 1]
+    return K
+
+
+def boundary_dofs(asm, kind: str) -> np.ndarray:
+    """The full indices of the boundary DOF of ``kind`` (``Reduction.boundary``), ascending."""
+    nodes = set(int(n) for n in asm.mesh_i[:, :2].ravel())
+    dofs = set()
+    held = int(asm.par_i[PI_HELD])
+    if held >= 0:
+        dofs.add(int(asm.dof[held, 2]))
+    if kind == "forces":
+        nodes |= set(int(n) for n in asm.brg_i) | set(int(n) for n in asm.trq_i)
+    for n in nodes:
+        dofs |= set(int(d) for d in asm.dof[n])
+    return np.array(sorted(dofs), dtype=np.int64)
+
+
+def bow_pairs(asm) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bowed nodes and, per node, its bow at angle 0 and turned by 90 deg as full-size
+    vectors (n_g, n_dof) (displacements, and slopes on beam shafts; m, rad)."""
+    bow0 = asm.bow0
+    nodes = np.nonzero(np.any(bow0 != 0.0, axis=1))[0].astype(np.int64)
+    U, V = np.zeros((nodes.size, asm.n_dof)), np.zeros((nodes.size, asm.n_dof))
+    for k, i in enumerate(nodes):
+        for p, (ix, iy) in enumerate(((asm.dof[i, 0], asm.dof[i, 1]), (asm.tilt[i, 0], asm.tilt[i, 1]))):
+            if ix < 0:
+                continue
+            bx, by = bow0[i, 2 * p], bow0[i, 2 * p + 1]
+            U[k, ix], U[k, iy] = bx, by
+            V[k, ix], V[k, iy] = -by, bx
+    return nodes, U, V
+
+
+def _fixed_interface(asm, kind: str):
+    """The bow-independent part: boundary, K, M, the constraint modes and all fixed-interface modes."""
+    K = structure_stiffness(asm)
+    M = asm.M0.toarray()
+    B = boundary_dofs(asm, kind)
+    interior = np.setdiff1d(np.arange(asm.n_dof), B)
+    Kii = K[np.ix_(interior, interior)]
+    try:
+        lu = scipy.linalg.lu_factor(Kii)
+        Psi = -scipy.linalg.lu_solve(lu, K[np.ix_(interior, B)])
+    except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover - guarded by the boundary choice
+        raise ConfigError("reduction.boundary", "the interior stiffness is singular: a shaft has no boundary DOF "
+                                                "in its rotation; use boundary = 'forces'") from exc  # fmt: skip
+    if not np.all(np.isfinite(Psi)) or np.linalg.cond(Kii) > 1e15:
+        raise ConfigError("reduction.boundary", "the interior stiffness is singular: a shaft has no boundary DOF "
+                                                "in its rotation; use boundary = 'forces'")  # fmt: skip
+    lam, Phi = scipy.linalg.eigh(Kii, M[np.ix_(interior, interior)])
+    return K, M, B, interior, lu, Psi, np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi), Phi
+
+
+def reduce(asm, reduction: Reduction, system=None) -> ReducedBasis:
+    """The Craig-Bampton basis of ``asm`` and its static shifts (docs/reduction.md).
+
+    Parameters
+    ----------
+    asm : Assembly
+        The full model (its loads and bow give the shifts).
+    reduction : Reduction
+        Cutoff and boundary.
+    system : System, optional
+        For the default cutoff (the mesh frequencies); needed when ``reduction.cutoff`` is None.
+    """
+    cutoff = reduction.cutoff_for(system) if reduction.cutoff is None else float(reduction.cutoff)
+    key = (asm.n_dof, reduction.boundary, asm.K.data.tobytes(), asm.K.indices.tobytes(), asm.M0.data.tobytes(),
+           asm.brg_f.tobytes(), asm.brg_i.tobytes(), asm.mesh_i.tobytes(), asm.trq_i.tobytes(),
+           int(asm.par_i[PI_HELD]))  # fmt: skip
+    K, M, B, interior, lu, Psi, freq, Phi = _BASES.get(key, lambda: _fixed_interface(asm, reduction.boundary))
+    keep = freq <= cutoff
+    Phi_k = Phi[:, keep]
+    nd, nb = asm.n_dof, B.size
+    T = np.zeros((nd, nb + Phi_k.shape[1]))
+    T[B, np.arange(nb)] = 1.0
+    T[np.ix_(interior, np.arange(nb))] = Psi
+    T[np.ix_(interior, np.arange(nb, T.shape[1]))] = Phi_k
+    # the constant loads on the interior: gravity and the constant part of the torques
+    F = asm.grav.copy()
+    for k in range(asm.trq_i.shape[0]):
+        F[asm.dof[int(asm.trq_i[k]), 2]] += asm.trq_f[k, 0]
+    c = np.zeros(nd)
+    c[interior] = scipy.linalg.lu_solve(lu, F[interior])
+    gnode, U, V = bow_pairs(asm)
+    Kshaft = asm.K
+    G1, G2 = np.zeros((gnode.size, nd)), np.zeros((gnode.size, nd))
+    theta = asm.dof[:, 2]
+    for k in range(gnode.size):
+        for G, b in ((G1, U[k]), (G2, V[k])):
+            G[k, interior] = scipy.linalg.lu_solve(lu, (Kshaft @ b)[interior])
+            G[k, theta] = 0.0  # the shafts' bending and torsion are uncoupled: only round-off there
+    c_ = np.ascontiguousarray
+    return ReducedBasis(T=c_(T), boundary=B, c=c, gnode=gnode, G1=c_(G1), G2=c_(G2), n_modes=int(Phi_k.shape[1]),
+                        cutoff=cutoff, mode_frequencies=freq[keep], kind=reduction.boundary)  # fmt: skip
+
+
+#: Steps per period of the fastest mode of the reduced model and per mesh period at least
+#: (docs/reduction.md, "Time step").
+STEPS_PER_FASTEST_PERIOD = 3.0
+STEPS_PER_MESH_PERIOD = 20.0
+
+
+def reduced_time_step(f_max: float, mesh_frequency: float, sample_dt: float) -> float:
+    """The RK4 step (s) of a reduced model, dividing ``sample_dt``:
+    dt = min(1 / (STEPS_PER_FASTEST_PERIOD f_max), 1 / (STEPS_PER_MESH_PERIOD f_m)) with
+    ``f_max`` (Hz) the fastest rate of its linearised system over 2 pi (docs/reduction.md)."""
+    target = 1.0 / (STEPS_PER_FASTEST_PERIOD * f_max) if f_max > 0 else math.inf
+    if mesh_frequency > 0:
+        target = min(target, 1.0 / (STEPS_PER_MESH_PERIOD * mesh_frequency))
+    if not math.isfinite(target):
+        target = sample_dt
+    nsub = max(1, math.ceil(sample_dt / target * (1 - 1e-12)))
+    return sample_dt / nsub
+
+
+# ---------------------------------------------------------------------- the reduced model
+def reduced_params(asm, basis: ReducedBasis):
+    """The kernel data of the reduced model (:class:`~gearrotor.dynamics.kernel.KernelData`):
+    ``asm.params()`` with the basis, the shifts and the reduced mass solve: (T^T M0 T)^-1 with
+    the held DOF's row and column zero, and for the eccentric nodes its products with the rows
+    of T at their x, y, theta (the Woodbury identity over their couplings, docs/reduction.md)."""
+    P = asm.params()
+    T = basis.T
+    nd, nr = T.shape
+    Mr = T.T @ (asm.M0 @ T)
+    red_dof = np.full((asm.n_nodes, 3), -1, dtype=np.int64)
+    for i in range(asm.n_nodes):
+        r = [basis.reduced_index(int(d)) for d in asm.dof[i]]
+        if min(r) >= 0:
+            red_dof[i] = r
+    held = int(asm.par_i[PI_HELD])
+    keep = np.arange(nr)
+    if held >= 0:
+        keep = keep[keep != int(red_dof[held, 2])]
+    Minv = np.zeros((nr, nr))
+    inv = np.linalg.inv(Mr[np.ix_(keep, keep)])
+    Minv[np.ix_(keep, keep)] = 0.5 * (inv + inv.T)
+    ecc = np.array([i for i in range(asm.n_nodes) if asm.node_f[i, NF_E] != 0.0 and i != held], dtype=np.int64)
+    cols = asm.dof[ecc].reshape(-1)
+    Te = T[cols]
+    c = np.ascontiguousarray
+    Z = [c((Minv @ (T.T @ (asm.M0 @ G.T))).T) if G.shape[0] else np.zeros((0, nr)) for G in (basis.G1, basis.G2)]
+    return P._replace(
+        ecc=ecc, mee=c(Te @ Minv @ Te.T) if cols.size else np.zeros((0, 0)),
+        cap=np.zeros((2 * ecc.size, 2 * ecc.size + 1)),
+        red_kind=np.zeros((0, 0), dtype=np.int8), red_T=c(T), red_Tt=c(T.T), red_q=np.zeros(nd), red_qd=np.zeros(nd),
+        red_f=np.zeros(nr), red_dof=red_dof, red_c=c(basis.c), red_gnode=c(basis.gnode), red_G1=basis.G1,
+        red_G2=basis.G2, red_Z1=Z[0], red_Z2=Z[1], red_gw=np.zeros((basis.gnode.size, 4)), red_Minv=c(Minv),
+        red_Ze=c(Te @ Minv) if cols.size else np.zeros((0, nr)),
+    )  # fmt: skip
+
+
+def reduced_equilibrium(asm, basis: ReducedBasis, q_full: np.ndarray, tol: float = 1e-11, max_iter: int = 30):
+    """The static equilibrium of the reduced model (docs/model.md §8 in the reduced coordinates).
+
+    Newton's method on T^T f(T q_r) = 0 (the healthy system, mean mesh stiffness, drive
+    contact) from the M-projection of the full equilibrium ``q_full``; the held DOF stays at
+    zero and the free rotation, if any, takes the minimum-norm update. Returns q_r.
+    """
+    from .linear import force_function, jacobian
+
+    a = asm.healthy().static()
+    T = basis.T
+    M = asm.M0.toarray()
+    q_r = basis.project(q_full, M)
+    free = np.arange(basis.n_r)
+    held = int(asm.par_i[PI_HELD])
+    if held >= 0:
+        h = basis.reduced_index(int(asm.dof[held, 2]))
+        q_r[h] = 0.0
+        free = free[free != h]
+    force = force_function(a)
+    zero = np.zeros(asm.n_dof)
+    for _ in range(max_iter):
+        q = T @ q_r + basis.c
+        r = T.T @ force(0.0, q, zero)
+        J = T.T @ jacobian(a, q, zero) @ T
+        dq = np.linalg.lstsq(J[np.ix_(free, free)], -r[free], rcond=1e-13)[0]
+        q_r[free] += dq
+        if np.max(np.abs(T[:, free] @ dq)) <= tol * max(np.max(np.abs(T @ q_r + basis.c)), 1e-12):
+            break
+    else:
+        from ..errors import SimulationError
+
+        raise SimulationError("the static equilibrium of the reduced model did not converge")
+    if held < 0 and asm.trq_i.shape[0]:
+        # the free rotation: the input node's angle as in the full equilibrium (docs/model.md §8)
+        _, sv, vt = np.linalg.svd(J)
+        r = vt[-1]
+        it = int(asm.dof[int(asm.trq_i[0]), 2])
+        tr = T[it] @ r
+        if sv[-1] <= 1e-9 * sv[0] and abs(tr) > 0:
+            q_r += r * (q_full[it] - (T[it] @ q_r + basis.c[it])) / tr
+    return q_r
+
+
+def reduced_initial_state(asm, basis: ReducedBasis, q_full: np.ndarray) -> np.ndarray:
+    """The reduced state [q_r, qd_r] at t = 0 closest to the full model's start [q_full, 0]
+    (the healthy static equilibrium at rest, the bowed shafts not yet deflected): the
+    reduced equilibrium less the M-projections of the bow responses at the nodes' angles at
+    t = 0 and of their rate at the nominal speeds."""
+    n = basis.n_r
+    y0 = np.zeros(2 * n)
+    y0[:n] = reduced_equilibrium(asm, basis, q_full)
+    if basis.gnode.size:
+        from .layout import NF_OMEGA
+
+        T = basis.T
+        M = asm.M0.toarray()
+        phi = q_full[asm.dof[basis.gnode, 2]]
+        w = asm.node_f[basis.gnode, NF_OMEGA]
+        S = np.cos(phi) @ basis.G1 + np.sin(phi) @ basis.G2
+        Sd = (w * np.cos(phi)) @ basis.G2 - (w * np.sin(phi)) @ basis.G1
+        A = T.T @ M @ T
+        y0[:n] -= np.linalg.solve(A, T.T @ (M @ S))
+        y0[n:] -= np.linalg.solve(A, T.T @ (M @ Sd))
+        held = int(asm.par_i[PI_HELD])
+        if held >= 0:
+            h = basis.reduced_index(int(asm.dof[held, 2]))
+            y0[h] = y0[n + h] = 0.0
+    return y0
+
+
+def reduced_linear(asm, basis: ReducedBasis, q_full: np.ndarray):
+    """The reduced linearised healthy system (M_r, C_r, K_r) = T^T (M, C, K) T at the full equilibrium,
+    without the held DOF; and the kept reduced indices."""
+    from .linear import linearise
+
+    M, C, K = linearise(asm, q_full)
+    T = basis.T
+    keep = np.arange(basis.n_r)
+    held = int(asm.par_i[PI_HELD])
+    if held >= 0:
+        keep = keep[keep != basis.reduced_index(int(asm.dof[held, 2]))]
+    Tk = T[:, keep]
+    return Tk.T @ M @ Tk, Tk.T @ C @ Tk, Tk.T @ K @ Tk
+
+
+def reduced_largest_rate(asm, basis: ReducedBasis, q_full: np.ndarray) -> float:
+    """Largest |lambda| (1/s) of the reduced linearised first-order system (sets its default step)."""
+    M, C, K = reduced_linear(asm, basis, q_full)
+    n = M.shape[0]
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -np.linalg.solve(M, K)
+    A[n:, n:] = -np.linalg.solve(M, C)
+    return float(np.max(np.abs(scipy.linalg.eigvals(A))))
+
+
+__all__ = ["Reduction", "ReducedBasis", "reduce", "reduced_params", "reduced_equilibrium", "reduced_initial_state", "reduced_linear",
+           "reduced_largest_rate", "reduced_time_step", "boundary_dofs", "structure_stiffness", "HARMONICS", "BOUNDARIES"]  # fmt: skip

@@ -1,0 +1,193 @@
+"""Reduced-order models (Craig-Bampton with static shifts, docs/reduction.md) against the full
+model and against independent computations done here."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import gearrotor as gr
+from gearrotor.dynamics.assembly import assemble
+from gearrotor.dynamics.kernel import evaluate_rhs, record, work_arrays
+from gearrotor.dynamics.layout import NF_ALPHA, NF_OMEGA
+from gearrotor.dynamics.linear import static_equilibrium
+from gearrotor.dynamics.reduction import Reduction, reduce, reduced_equilibrium, reduced_params
+from gearrotor.errors import ConfigError
+from gearrotor.results.dataset import N_MESH_RECORDED
+
+
+def _bent_paper():
+    """Bowed (unbalanced: the bowed nodes are eccentric) pinion and gear shafts, and an
+    eccentric gear."""
+    s = gr.presets.paper(bow={"pinion_shaft": 0.05e-3, "gear_shaft": 0.03e-3})
+    return replace(s, eccentricities=(gr.Eccentricity(node=16, value=20e-6, phase=1.0),))
+
+
+def _bow_terms(asm, basis, t, q, qd, qdd=None):
+    """The bow responses, their rate and (given the full accelerations) their second
+    derivative, computed here from the basis' vectors and each node's actual angle."""
+    th = asm.dof[basis.gnode, 2]
+    nf = asm.node_f[basis.gnode]
+    phi = nf[:, NF_OMEGA] * t + 0.5 * nf[:, NF_ALPHA] * t * t + q[th]
+    phid = nf[:, NF_OMEGA] + nf[:, NF_ALPHA] * t + qd[th]
+    c, s = np.cos(phi), np.sin(phi)
+    S = c @ basis.G1 + s @ basis.G2
+    Sd = (phid * c) @ basis.G2 - (phid * s) @ basis.G1
+    if qdd is None:
+        return S, Sd
+    phidd = nf[:, NF_ALPHA] + qdd[th]
+    Sdd = (-phid**2 * c - phidd * s) @ basis.G1 + (-phid**2 * s + phidd * c) @ basis.G2
+    return S, Sd, Sdd
+
+
+@pytest.mark.parametrize("boundary", ["nonlinear", "forces"])
+@pytest.mark.parametrize("preset", ["paper", "paper-fe"])
+def test_all_modes_kept_reproduces_the_full_right_hand_side(preset, boundary):
+    if preset == "paper":
+        s = _bent_paper()
+    else:
+        s = gr.model.presets.paper_fe(bow={"pinion_shaft": 0.05e-3})
+        s = replace(s, eccentricities=(gr.Eccentricity(node=16, value=20e-6, phase=1.0),))
+    asm = assemble(s)
+    basis = reduce(asm, Reduction(cutoff=math.inf, boundary=boundary), s)
+    assert basis.n_r == asm.n_dof
+    rng = np.random.default_rng(3)
+    nd, nr, t = asm.n_dof, basis.n_r, 0.0137
+    q = static_equilibrium(asm) + rng.normal(scale=1e-6, size=nd)
+    qd = rng.normal(scale=1e-3, size=nd)
+    dyf = evaluate_rhs(asm, t, np.concatenate([q, qd]))
+    S, Sd, Sdd = _bow_terms(asm, basis, t, q, qd, dyf[nd:])
+    Ti = np.linalg.inv(basis.T)
+    yr = np.concatenate([Ti @ (q - basis.c - S), Ti @ (qd - Sd)])
+    dyr = evaluate_rhs(asm, t, yr, reduced_params(asm, basis))
+    acc = basis.T @ dyr[nr:] + Sdd
+    assert np.max(np.abs(acc - dyf[nd:])) <= 1e-9 * np.max(np.abs(dyf[nd:]))
+    assert np.max(np.abs(basis.T @ dyr[:nr] + Sd - qd)) <= 1e-9 * np.max(np.abs(qd))
+
+
+@pytest.mark.parametrize(("bow", "tol"), [(0.0, 1e-8), (0.05e-3, 1e-6)])
+def test_all_modes_kept_reproduces_a_full_run(bow, tol):
+    """Healthy: the reduced coordinates are an affine change of the full ones, which RK4
+    commutes with (to round-off). Bowed: the turning bow response makes the change nonlinear;
+    the two runs then differ by RK4's truncation error in either coordinates (x 2e-8, the
+    bearing forces 2e-7 of their largest value)."""
+    s = gr.presets.paper(bow={"pinion_shaft": bow} if bow else None)
+    opts = gr.SimulationOptions(transient=0.0, duration=0.004, sample_dt=10e-6, solver=gr.SolverOptions(dt=10e-6))
+    full = gr.simulate(s, opts)
+    red = gr.simulate(s, replace(opts, reduction=Reduction(cutoff=math.inf)))
+    assert red.ds.attrs["reduction_n"] == 60 and red.ds.attrs["reduction_boundary"] == "nonlinear"
+    for v in ("dte", "x", "y", "theta", "bearing_fx", "bearing_fy", "mesh_force"):
+        a, b = full.ds[v].values, red.ds[v].values
+        assert a.shape == b.shape
+        assert np.max(np.abs(a - b)) <= tol * np.max(np.abs(a)), v
+
+
+def test_reduced_frequencies_converge_from_above():
+    """Rayleigh-Ritz: the k-th frequency of T^T K T, T^T M T is at least the k-th of K, M;
+    K here is the shaft stiffness plus the bearings and the mean mesh stiffness along the
+    line of action, assembled in this test."""
+    s = gr.presets.paper(bow={"pinion_shaft": 0.05e-3})
+    asm = assemble(s)
+    K = asm.K.toarray()
+    for b in range(asm.brg_i.shape[0]):
+        i = asm.brg_i[b]
+        K[asm.dof[i, 0], asm.dof[i, 0]] += asm.brg_f[b, 0]
+        K[asm.dof[i, 1], asm.dof[i, 1]] += asm.brg_f[b, 1]
+    M = asm.M0.toarray()
+    full = np.sqrt(np.clip(scipy.linalg.eigvalsh(K, M), 0, None)) / (2 * np.pi)
+    previous = None
+    for cutoff in (3e3, 5e3, 8e3, 12e3, 20e3):
+        T = reduce(asm, Reduction(cutoff=cutoff), s).T
+        red = np.sqrt(np.clip(scipy.linalg.eigvalsh(T.T @ K @ T, T.T @ M @ T), 0, None)) / (2 * np.pi)
+        assert np.all(red >= full[: red.size] * (1 - 1e-9) - 1e-2)  # 1e-2 Hz: round-off of the free rotation
+        if previous is not None:  # more modes: lower or equal (nested bases)
+            assert np.all(red[: previous.size] <= previous * (1 + 1e-9) + 1e-2)
+        previous = red
+    T = reduce(asm, Reduction(), s).T
+    red = np.sqrt(np.clip(scipy.linalg.eigvalsh(T.T @ K @ T, T.T @ M @ T), 0, None)) / (2 * np.pi)
+    nz = full > 1.0  # the free rotation
+    k = np.nonzero(nz)[0][:6]
+    assert np.all(np.abs(red[k] / full[k] - 1) < 0.025)
+
+
+def test_rigid_bow_is_held_exactly_and_strains_nothing():
+    s = replace(gr.presets.paper(bow={"pinion_shaft": 0.05e-3}), gravity=0.0)
+    asm = assemble(s)
+    basis = reduce(asm, Reduction(), s)
+    P = reduced_params(asm, basis)
+    nd, nr = asm.n_dof, basis.n_r
+    W, f, mo = work_arrays(asm.n_nodes, nd, asm.mesh_i.shape[0])
+    out = (np.zeros((1, nd)), np.zeros((1, nd)), np.zeros((1, max(asm.mesh_i.shape[0], 1), N_MESH_RECORDED)),
+           np.zeros((1, asm.brg_i.shape[0], 2)))  # fmt: skip
+    pinion = np.nonzero(asm.node_shaft == 0)[0]
+    omega = asm.node_f[pinion[0], NF_OMEGA]
+    for t in (0.0, 0.0031, 0.0117):
+        # the boundary DOF on the bow turned by omega t (the boundary angles are 0), no modes
+        y = np.zeros(2 * nr)
+        for k, d in enumerate(basis.boundary):
+            i, comp = divmod(int(d), 3)
+            if asm.node_shaft[i] == 0 and comp < 2:
+                b0x, b0y = asm.bow0[i, 0], asm.bow0[i, 1]
+                c, sn = math.cos(omega * t), math.sin(omega * t)
+                y[k] = c * b0x - sn * b0y if comp == 0 else sn * b0x + c * b0y
+        record(t, y, P, W, f, mo, *out, 0, True)
+        q = out[0][0]
+        # the bow turned by each node's angle (the torque's static wind-up turns the interior ones)
+        phis = omega * t + q[asm.dof[pinion, 2]]
+        b = np.zeros(nd)
+        for k, i in enumerate(pinion):
+            b0x, b0y = asm.bow0[i, 0], asm.bow0[i, 1]
+            b[asm.dof[i, 0]] = math.cos(phis[k]) * b0x - math.sin(phis[k]) * b0y
+            b[asm.dof[i, 1]] = math.sin(phis[k]) * b0x + math.cos(phis[k]) * b0y
+        lat = asm.dof[pinion, :2].ravel()
+        assert np.max(np.abs(q[lat] - b[lat])) <= 1e-9 * np.max(np.abs(b))
+        elastic = asm.K @ (q - b)  # what the shaft feels
+        assert np.max(np.abs(elastic[lat])) <= 1e-9 * np.max(np.abs(asm.K @ b))
+
+
+def test_reduced_equilibrium_is_the_full_one():
+    s = _bent_paper()
+    asm = assemble(s)
+    q0 = static_equilibrium(asm)
+    for boundary in ("nonlinear", "forces"):
+        basis = reduce(asm, Reduction(boundary=boundary), s)
+        q_r = reduced_equilibrium(asm, basis, q0)
+        assert np.max(np.abs(basis.expand(q_r) - q0)) <= 1e-9 * np.max(np.abs(q0))
+
+
+def test_default_reduction_matches_the_full_model_on_the_paper_case():
+    s = gr.presets.paper(bow={"pinion_shaft": 0.05e-3})
+    sim = gr.Simulation(s, gr.SimulationOptions(reduction=Reduction()))
+    dt = sim.dt
+    opts = gr.SimulationOptions(transient=0.06, duration=0.03, sample_dt=10e-6)
+    full = gr.simulate(s, opts).summary()
+    red = gr.simulate(s, replace(opts, reduction=Reduction())).summary()
+    assert abs(red["dte_rms"] / full["dte_rms"] - 1) < 0.005
+    assert abs(red["dte_amp_fm"] / full["dte_amp_fm"] - 1) < 0.01
+    assert abs(red["dte_amp_fa"] / full["dte_amp_fa"] - 1) < 0.01
+    assert dt > 0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [({"cutoff": -1.0}, "reduction.cutoff"), ({"cutoff": float("nan")}, "reduction.cutoff"),
+     ({"cutoff": "5 kHz"}, "reduction.cutoff"), ({"boundary": "all"}, "reduction.boundary"),
+     ({"harmonics": 0.0}, "reduction.harmonics")],
+)  # fmt: skip
+def test_bad_reduction_names_the_field(kwargs, field):
+    with pytest.raises(ConfigError) as e:
+        Reduction(**kwargs)
+    assert e.value.field == field
+
+
+def test_bad_reduction_option():
+    with pytest.raises(ConfigError) as e:
+        gr.SimulationOptions(reduction="5 kHz")
+    assert e.value.field == "simulation.reduction"
+    with pytest.raises(ConfigError) as e:
+        Reduction.parse("fast")
+    assert e.value.field == "reduction"
