@@ -160,16 +160,21 @@ def test_reduced_equilibrium_is_the_full_one():
 
 
 def test_default_reduction_matches_the_full_model_on_the_paper_case():
+    """The 0.05 mm case over one pinion revolution after 0.06 s, both sampled at 30 us: the
+    full model at its 10 us step, the reduced one at its own (15 us: 80 per mesh period)."""
     s = gr.presets.paper(bow={"pinion_shaft": 0.05e-3})
-    sim = gr.Simulation(s, gr.SimulationOptions(reduction=Reduction()))
-    dt = sim.dt
-    opts = gr.SimulationOptions(transient=0.06, duration=0.03, sample_dt=10e-6)
-    full = gr.simulate(s, opts).summary()
-    red = gr.simulate(s, replace(opts, reduction=Reduction())).summary()
-    assert abs(red["dte_rms"] / full["dte_rms"] - 1) < 0.005
-    assert abs(red["dte_amp_fm"] / full["dte_amp_fm"] - 1) < 0.01
-    assert abs(red["dte_amp_fa"] / full["dte_amp_fa"] - 1) < 0.01
-    assert dt > 0
+    opts = gr.SimulationOptions(transient=0.06, duration=0.03, sample_dt=30e-6)
+    sim = gr.Simulation(s, replace(opts, reduction=Reduction()))
+    assert sim.basis.cutoff == pytest.approx(6 * s.mesh_geometry(s.meshes[0]).mesh_frequency)
+    assert sim.dt == pytest.approx(15e-6)
+    full = gr.simulate(s, opts)
+    red = gr.simulate(s, replace(opts, reduction=Reduction()))
+    assert float(full.ds.attrs["dt"]) == pytest.approx(10e-6) and float(red.ds.attrs["dt"]) == pytest.approx(15e-6)
+    a, b = full.summary(), red.summary()
+    assert abs(b["dte_rms"] / a["dte_rms"] - 1) < 0.005
+    assert abs(b["dte_amp_fm"] / a["dte_amp_fm"] - 1) < 0.01
+    assert abs(b["dte_amp_fa"] / a["dte_amp_fa"] - 1) < 0.01
+    assert red.ds["x"].shape == full.ds["x"].shape  # the full node layout
 
 
 @pytest.mark.parametrize(
@@ -191,3 +196,23 @@ def test_bad_reduction_option():
     with pytest.raises(ConfigError) as e:
         Reduction.parse("fast")
     assert e.value.field == "reduction"
+
+
+def test_configuration_key_round_trips():
+    from gearrotor.config import dumps, loads
+
+    s = gr.presets.paper()
+    for red in (None, Reduction(), Reduction(cutoff=12e3, boundary="forces"), Reduction(cutoff=math.inf)):
+        _, opts = loads(dumps(s, gr.SimulationOptions(reduction=red)))
+        assert opts.reduction == red
+    text = dumps(s, gr.SimulationOptions())
+    assert loads(text.replace("[simulation]", '[simulation]\nreduction = "auto"'))[1].reduction == Reduction()
+    _, opts = loads(text.replace("[simulation]", '[simulation]\nreduction = {cutoff = "5 kHz"}'))
+    assert opts.reduction == Reduction(cutoff=5000.0)
+    for bad, field in (('"fast"', "simulation.reduction"), ('{cutoff = "5 m"}', "simulation.reduction.cutoff"),
+                       ('{boundary = "all"}', "simulation.reduction.boundary"),
+                       ('{cutoff = "-5 Hz"}', "simulation.reduction.cutoff"),
+                       ('{cut = "5 kHz"}', "simulation.reduction.cut")):  # fmt: skip
+        with pytest.raises(ConfigError) as e:
+            loads(text.replace("[simulation]", f"[simulation]\nreduction = {bad}"))
+        assert e.value.field == field, bad

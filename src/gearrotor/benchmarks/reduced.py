@@ -29,7 +29,7 @@ METRICS = {"dte_rms": "rms", "dte_amp_fm": "a_fm", "dte_amp_fa": "a_fp", "dte_p2
 #: ``paper-fe`` (its full model steps at 2.5 us); quick versions for tests.
 SPANS = {False: {"paper": (0.2, 0.36), "paper-fe": (0.1, 0.06)}, True: {"paper": (0.06, 0.03), "paper-fe": (0.03, 0.03)}}
 #: The cutoffs of the table (Hz; None: the default) and both boundary choices.
-CUTOFFS = (None, 3e3, 8e3, 12e3)
+CUTOFFS = (None, 12e3)
 BOUNDARIES = ("nonlinear", "forces")
 BOW = 0.05e-3
 
@@ -38,13 +38,6 @@ def _systems(cases=None) -> list[tuple[str, str, object]]:
     out = [("paper", name, paper(bow=bow)) for name, bow in PAPER_CASES.items() if cases is None or name in cases]
     out.append(("paper-fe", "0.05 mm", paper_fe(bow={"pinion_shaft": BOW})))
     return out
-
-
-def _sample_dt(sims) -> float:
-    """One output interval that every step divides: the largest step, rounded to the full
-    model's default 10 us (the reduced steps are integer multiples of nothing in general:
-    the reduced ones are taken as that interval divided by a whole number)."""
-    return max(s.dt for s in sims)
 
 
 def _summary(res) -> dict:
@@ -58,21 +51,15 @@ def _run(system, opts: SimulationOptions) -> tuple[dict, float, float]:
     return _summary(res), time.perf_counter() - t0, float(res.ds.attrs["dt"])
 
 
-def _common_sample_dt(system, reduction: Reduction | None, base: float = 10e-6) -> float:
-    """The output interval for comparing a reduced run with the full one: the reduced step
-    rounded down to a multiple of ``base`` (the full model's step divides ``base``), at least ``base``."""
-    if reduction is None:
-        return base
-    rate = Simulation(system, SimulationOptions(reduction=reduction, sample_dt=1.0, duration=1.0)).largest_rate
-    from ..dynamics.reduction import STEPS_PER_FASTEST_PERIOD, STEPS_PER_MESH_PERIOD
-
-    fm = max(system.mesh_geometry(m).mesh_frequency for m in system.meshes)
-    target = min(2 * math.pi / (STEPS_PER_FASTEST_PERIOD * rate), 1.0 / (STEPS_PER_MESH_PERIOD * fm))
-    return max(base, math.floor(target / base * (1 + 1e-9)) * base)
+#: The output interval of the comparisons (s): a multiple of the full models' automatic steps
+#: (10 us for ``paper``, 3 us for ``paper-fe``) and of the reduced ones (15 us at 2000 rpm),
+#: so that each runs at its own automatic step (the step must divide the interval until the
+#: solvers have dense output); both runs are sampled at the same times.
+SAMPLE_DT = 30e-6
 
 
-def accuracy_table(cutoffs=CUTOFFS, cases=None, boundaries=BOUNDARIES, quick: bool = False, sample_dt: float = 10e-6,
-                   log=None) -> list[dict]:  # fmt: skip
+def accuracy_table(cutoffs=CUTOFFS, cases=None, boundaries=BOUNDARIES, quick: bool = False,
+                   sample_dt: float = SAMPLE_DT, log=None) -> list[dict]:  # fmt: skip
     """Rows comparing reduced runs with full runs at the same output interval.
 
     Parameters
@@ -87,10 +74,8 @@ def accuracy_table(cutoffs=CUTOFFS, cases=None, boundaries=BOUNDARIES, quick: bo
     quick : bool
         Short spans (:data:`SPANS`).
     sample_dt : float
-        Output interval (s) of both runs; the reduced model's automatic step divides it, so
-        an interval of 10 us caps the reduced step at 10 us (accuracy is measured at the
-        reduced model's own step when ``sample_dt`` is None: the interval is then its step
-        rounded down to a multiple of 10 us, the full run sampled the same).
+        Output interval (s) of both runs (:data:`SAMPLE_DT`); each model's automatic step
+        is reduced to divide it.
     log : callable, optional
         Called with each row as it is done.
 
@@ -110,7 +95,7 @@ def accuracy_table(cutoffs=CUTOFFS, cases=None, boundaries=BOUNDARIES, quick: bo
         for boundary in boundaries:
             for cutoff in cutoffs:
                 red = Reduction(cutoff=cutoff, boundary=boundary)
-                sdt = sample_dt if sample_dt is not None else _common_sample_dt(system, red)
+                sdt = sample_dt
                 opts = SimulationOptions(transient=transient, duration=duration, sample_dt=sdt)
                 if sdt not in fulls:
                     fulls[sdt] = _run(system, opts)[0]
@@ -152,9 +137,7 @@ def speed(quick: bool = False) -> dict:
     ``paper``: pinion bow 0.05 mm, 1.0 s after a 0.2 s transient (quick: 0.05 s after 0.05 s),
     as :func:`gearrotor.benchmarks.suite.single_case`; ``paper-fe``: the same bow, 0.05 s after
     0.05 s (quick: 0.005 s after 0.005 s), as ``single_case_fe``. Both models are sampled at
-    one output interval, the reduced model's automatic step rounded down to a multiple of
-    10 us (its step must divide the interval; the full model's 10 us and 2.5 us steps divide
-    it too), so that each runs at its own automatic step.
+    :data:`SAMPLE_DT` (30 us), so that each runs at its own automatic step.
 
     Returns
     -------
@@ -169,10 +152,10 @@ def speed(quick: bool = False) -> dict:
     duration, transient = SUITE_SPANS[quick]["single"]
     out = {}
     s = paper(bow={"pinion_shaft": BOW})
-    out["paper"] = _speed_case(s, transient, duration, _common_sample_dt(s, Reduction()))
+    out["paper"] = _speed_case(s, transient, duration, SAMPLE_DT)
     duration, transient = SPANS_FE[quick]
     s = paper_fe(bow={"pinion_shaft": BOW})
-    out["paper-fe"] = _speed_case(s, transient, duration, _common_sample_dt(s, Reduction()))
+    out["paper-fe"] = _speed_case(s, transient, duration, SAMPLE_DT)
     return out
 
 
@@ -191,7 +174,7 @@ def main(argv=None) -> None:  # pragma: no cover - a command-line entry
     ap.add_argument("--speed-only", action="store_true")
     a = ap.parse_args(argv)
     if not a.speed_only:
-        accuracy_table(quick=a.quick, sample_dt=None, log=lambda r: print(_fmt(r), flush=True))
+        accuracy_table(quick=a.quick, log=lambda r: print(_fmt(r), flush=True))
     for k, v in speed(a.quick).items():
         print(k, {kk: (f"{vv:.4g}" if isinstance(vv, float) else vv) for kk, vv in v.items()}, flush=True)
 

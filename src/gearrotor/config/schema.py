@@ -18,6 +18,7 @@ from ..model import elements as el
 from ..model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Material, Mesh, Shaft
 from ..mesh.stiffness import ISO6336, ISO_WAVES, STIFFNESS_MODELS, Fourier, PotentialEnergy, Table
 from ..model.system import System
+from ..dynamics.reduction import BOUNDARIES, HARMONICS, Reduction
 from ..options import SimulationOptions
 from ..solvers.base import SOLVERS, SolverOptions, substeps
 from ..units import describe as _expected
@@ -383,6 +384,30 @@ def _drive(t: _Table) -> Drive:
     return d
 
 
+def _reduction(t: _Table) -> Reduction | None:
+    """``reduction = "none" | "auto" | {cutoff = "5 kHz", harmonics = 6, boundary = "nonlinear"}``
+    (docs/reduction.md)."""
+    v = t.raw("reduction", "none", "'none', 'auto' or a table {cutoff, harmonics, boundary}")
+    field = t.field("reduction")
+    if isinstance(v, str):
+        if v not in ("none", "auto"):
+            raise ConfigError(field, f"unknown value {v!r}; expected 'none', 'auto' or a table {{cutoff, boundary}}")
+        return None if v == "none" else Reduction()
+    r = _Table(v, field)
+    cutoff = r.raw("cutoff", "auto", "a frequency, 'auto' or 'inf'")
+    if cutoff in ("auto", "inf"):
+        cutoff = None if cutoff == "auto" else math.inf
+    else:
+        cutoff = to_si(cutoff, "frequency", r.field("cutoff"))
+    harmonics = r.quantity("harmonics", "dimensionless", HARMONICS)
+    boundary = r.string("boundary", "nonlinear", choices=BOUNDARIES)
+    r.finish()
+    try:
+        return Reduction(cutoff=cutoff, harmonics=harmonics, boundary=boundary)
+    except ConfigError as e:
+        raise ConfigError(f"{t.path}.{e.field}" if t.path else e.field, e.message) from None
+
+
 def _simulation(t: _Table) -> SimulationOptions:
     solver = SolverOptions(
         method=t.string("solver", "rk4", choices=SOLVERS),
@@ -397,6 +422,7 @@ def _simulation(t: _Table) -> SimulationOptions:
         sample_dt=t.quantity("sample_dt", "time", SimulationOptions.sample_dt),
         solver=solver,
         with_velocity=t.boolean("with_velocity", False),
+        reduction=_reduction(t),
     )
     t.finish()
     if solver.dt is not None:

@@ -197,4 +197,9 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
           _line("rtol", so.rtol, "dopri5 relative tolerance"), _line("atol", so.atol, "dopri5 absolute tolerance"),
           _line("locate_switches", so.locate_switches, "end steps at the mesh-stiffness jumps (keeps RK4's order)"),
           _line("with_velocity", options.with_velocity, "also record the velocities")]  # fmt: skip
+    red = options.reduction
+    if red is not None:
+        cut = "auto" if red.cutoff is None else "inf" if math.isinf(red.cutoff) else f"{red.cutoff:.17g} Hz"
+        L.append(f'reduction = {{cutoff = "{cut}", harmonics = {red.harmonics!r}, boundary = "{red.boundary}"}}'
+                 "  # reduced-order model, docs/reduction.md")  # fmt: skip
     return "\n".join(L) + "\n"

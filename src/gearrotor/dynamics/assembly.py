@@ -163,7 +163,7 @@ class Assembly:
             red_qd=np.zeros(0), red_f=np.zeros(0), red_dof=np.zeros((0, 3), dtype=np.int64), red_c=np.zeros(0),
             red_gnode=np.zeros(0, dtype=np.int64), red_G1=np.zeros((0, 0)), red_G2=np.zeros((0, 0)),
             red_Z1=np.zeros((0, 0)), red_Z2=np.zeros((0, 0)), red_gw=np.zeros((0, 4)),
-            red_Minv=np.zeros((0, 0)), red_Ze=np.zeros((0, 0)),
+            red_Minv=np.zeros((0, 0)), red_u=np.zeros(0), red_grange=np.zeros((0, 2), dtype=np.int64),
         )  # fmt: skip
 
 

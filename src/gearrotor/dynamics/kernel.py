@@ -43,7 +43,7 @@ from ..mesh.kinematics import (
     next_switch,
 )  # fmt: skip
 from .layout import (
-    _BOW, _C, _CE, _PHID, _S, _SE, N_WORK, NF_ALPHA, NF_CCHI, NF_E, NF_M, NF_OMEGA, NF_SCHI, PF_G, PI_STATIC,
+    _BOW, _C, _CE, _PHID, _S, _SE, N_WORK, NF_ALPHA, NF_CCHI, NF_E, NF_M, NF_OMEGA, NF_SCHI, PF_G, PI_HELD, PI_STATIC,
 )  # fmt: skip
 from .mass import accelerations
 
@@ -75,8 +75,9 @@ class KernelData(NamedTuple):
     ``red_f``; ``red_Z1``, ``red_Z2`` are M_r^-1 T^T M0 G1, G2 (the inertia of the turning
     bow response), ``red_gw`` scratch (cos, sin, speed, angular acceleration per bowed
     node); ``red_dof`` holds the reduced indices of x, y, theta of the boundary nodes (-1
-    elsewhere); ``red_Minv``, ``red_Ze``, ``ecc`` and ``mee`` the reduced mass solve
-    (:func:`_reduced_accelerations`).
+    elsewhere); ``red_Minv``, ``ecc``, ``mee``, ``cap`` and the scratch ``red_u`` the reduced
+    mass solve (:func:`_reduced_accelerations`); ``red_grange`` the range of full rows where
+    each bow response is non-zero (its shaft's).
     """
 
     node_f: np.ndarray
@@ -121,7 +122,8 @@ class KernelData(NamedTuple):
     red_Z2: np.ndarray
     red_gw: np.ndarray
     red_Minv: np.ndarray
-    red_Ze: np.ndarray
+    red_u: np.ndarray
+    red_grange: np.ndarray
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
@@ -293,7 +295,7 @@ def _expand_state(t, y, P):
         gw[k, 2] = phid
         g1 = P.red_G1[k]
         g2 = P.red_G2[k]
-        for i in range(n):
+        for i in range(P.red_grange[k, 0], P.red_grange[k, 1]):
             q[i] += c * g1[i] + sn * g2[i]
             qd[i] += phid * (c * g2[i] - sn * g1[i])
 
@@ -340,12 +342,16 @@ def _project(T, f, out):
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)
 def _reduced_accelerations(P, W, f, acc):
     """The reduced accelerations from the full forces ``f`` (overwritten): the eccentric nodes'
-    inertial terms and the nominal inertia forces added on the full rows, projected, then
-    (T^T M0 T + E_r D E_r^T) qdd_r = T^T f' by the Woodbury identity of
-    :func:`gearrotor.dynamics.mass._general_accelerations` with E_r = T^T E (the rows of T at
-    the eccentric DOF): ``red_Minv`` is (T^T M0 T)^-1 with the held DOF's row and column zero,
-    ``red_Ze`` its products with those rows of T and ``mee`` = T_e red_Minv T_e^T."""
-    node_f, dof, ecc, T, Minv, Ze, mee, cap = P.node_f, P.dof, P.ecc, P.red_T, P.red_Minv, P.red_Ze, P.mee, P.cap
+    inertial terms and the nominal inertia forces added on the full rows and projected, then
+    solved with the reduced mass. Without eccentric nodes that is the constant
+    (T^T M0 T)^-1 ``red_Minv`` (the held DOF's row and column zero). With them it is
+    T^T M0 T (``mee``, the held DOF's row and column replaced by the identity) plus, per
+    eccentric node, the couplings of docs/model.md §7 in reduced coordinates,
+    u t^T + t u^T + m e^2 t t^T with t the row of T at its theta and
+    u = m e (-sin a T_x + cos a T_y), formed and solved by Cholesky in ``cap``
+    (n_r x n_r + 1): a few n_r^2 operations per eccentric node and n_r^3 / 6 for the
+    factorisation, cheaper than a Woodbury system of twice their number when n_r is small."""
+    node_f, dof, ecc, T, cap = P.node_f, P.dof, P.ecc, P.red_T, P.cap
     acc_nom = P.acc_nom
     nd = f.shape[0]
     nr = acc.shape[0]
@@ -366,83 +372,68 @@ def _reduced_accelerations(P, W, f, acc):
         f[dof[i, 2]] -= m * e * e * alpha
     fr = P.red_f
     _project(T, f, fr)
+    if ne == 0:
+        Minv = P.red_Minv
+        for j in range(nr):
+            acc[j] = 0.0
+        for j in range(nr):
+            a = fr[j]
+            if a != 0.0:
+                row = Minv[j]
+                for r in range(nr):
+                    acc[r] += a * row[r]
+        return
+    Mr = P.mee
+    u = P.red_u
+    for r in range(nr):
+        for c in range(nr):
+            cap[r, c] = Mr[r, c]
+    for a in range(ne):
+        i = ecc[a]
+        me = node_f[i, NF_M] * node_f[i, NF_E]
+        me2 = me * node_f[i, NF_E]
+        sa = W[i, _SE]
+        ca = W[i, _CE]
+        tx = T[dof[i, 0]]
+        ty = T[dof[i, 1]]
+        tt = T[dof[i, 2]]
+        for c in range(nr):
+            u[c] = me * (ca * ty[c] - sa * tx[c])
+        for r in range(nr):
+            tr = tt[r]
+            ur = u[r] + me2 * tr
+            for c in range(nr):
+                cap[r, c] += tr * u[c] + ur * tt[c]
+    held = P.rows.par_i[PI_HELD]
+    if held >= 0:
+        h = P.red_dof[held, 2]
+        for c in range(nr):
+            cap[h, c] = 0.0
+            cap[c, h] = 0.0
+        cap[h, h] = 1.0
+        fr[h] = 0.0
+    # Cholesky, lower triangle in place
     for j in range(nr):
-        acc[j] = 0.0
+        d = cap[j, j]
+        for k in range(j):
+            d -= cap[j, k] * cap[j, k]
+        d = math.sqrt(d)
+        cap[j, j] = d
+        for r in range(j + 1, nr):
+            s = cap[r, j]
+            for k in range(j):
+                s -= cap[r, k] * cap[j, k]
+            cap[r, j] = s / d
     for j in range(nr):
-        a = fr[j]
-        if a != 0.0:
-            row = Minv[j]
-            for r in range(nr):
-                acc[r] += a * row[r]
-    if ne > 0:
-        n2 = 2 * ne
-        for a in range(ne):
-            i = ecc[a]
-            mea = node_f[i, NF_M] * node_f[i, NF_E]
-            sa = W[i, _SE]
-            ca = W[i, _CE]
-            for b in range(ne):
-                j = ecc[b]
-                meb = node_f[j, NF_M] * node_f[j, NF_E]
-                sb = W[j, _SE]
-                cb = W[j, _CE]
-                cap[a, b] = mee[3 * a + 2, 3 * b + 2]
-                tu = meb * (-sb * mee[3 * a + 2, 3 * b] + cb * mee[3 * a + 2, 3 * b + 1])
-                if a == b:
-                    tu += 1.0
-                cap[a, ne + b] = tu
-                cap[ne + b, a] = tu
-                uu = mea * meb * (sa * sb * mee[3 * a, 3 * b] - sa * cb * mee[3 * a, 3 * b + 1]
-                                  - ca * sb * mee[3 * a + 1, 3 * b] + ca * cb * mee[3 * a + 1, 3 * b + 1])  # fmt: skip
-                if a == b:
-                    uu -= mea * node_f[i, NF_E]
-                cap[ne + a, ne + b] = uu
-            tx = T[dof[i, 0]]
-            ty = T[dof[i, 1]]
-            tt = T[dof[i, 2]]
-            gx = 0.0
-            gy = 0.0
-            gt = 0.0
-            for r in range(nr):
-                gx += tx[r] * acc[r]
-                gy += ty[r] * acc[r]
-                gt += tt[r] * acc[r]
-            cap[a, n2] = gt
-            cap[ne + a, n2] = mea * (-sa * gx + ca * gy)
-        for a in range(n2):
-            p = a
-            big = abs(cap[a, a])
-            for r in range(a + 1, n2):
-                if abs(cap[r, a]) > big:
-                    big = abs(cap[r, a])
-                    p = r
-            if p != a:
-                for c in range(a, n2 + 1):
-                    tmp = cap[a, c]
-                    cap[a, c] = cap[p, c]
-                    cap[p, c] = tmp
-            piv = cap[a, a]
-            for r in range(a + 1, n2):
-                fac = cap[r, a] / piv
-                if fac != 0.0:
-                    for c in range(a, n2 + 1):
-                        cap[r, c] -= fac * cap[a, c]
-        for a in range(n2 - 1, -1, -1):
-            s = cap[a, n2]
-            for c in range(a + 1, n2):
-                s -= cap[a, c] * cap[c, n2]
-            cap[a, n2] = s / cap[a, a]
-        for a in range(ne):
-            i = ecc[a]
-            wt = cap[a, n2]
-            wu = cap[ne + a, n2] * node_f[i, NF_M] * node_f[i, NF_E]
-            cx = -wu * W[i, _SE]
-            cy = wu * W[i, _CE]
-            zx = Ze[3 * a]
-            zy = Ze[3 * a + 1]
-            zt = Ze[3 * a + 2]
-            for r in range(nr):
-                acc[r] -= wt * zt[r] + cx * zx[r] + cy * zy[r]
+        s = fr[j]
+        for k in range(j):
+            s -= cap[j, k] * acc[k]
+        acc[j] = s / cap[j, j]
+    for j in range(nr - 1, -1, -1):
+        s = acc[j]
+        for k in range(j + 1, nr):
+            s -= cap[k, j] * acc[k]
+        acc[j] = s / cap[j, j]
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)

@@ -1,21 +1,21 @@
-"""Reduced-order models of the linear structure: Craig-Bampton with static corrections (docs/reduction.md).
+"""Reduced-order models of the linear structure: Craig-Bampton with static shifts (docs/reduction.md).
 
 The structure (shafts, bearings) is linear; the nonlinear forces (meshes, the eccentric
 inertia, a held drive angle) act on a few DOF. The full displacement vector is written
 
-    q = T q_r,    T = [[I, 0], [Psi, Phi_i V]]   (boundary rows first in the notation)
+    q = T q_r + c + sum_k (cos phi_k G1_k + sin phi_k G2_k),
+    T = [[I, 0], [Psi, Phi_i]]   (boundary rows first in the notation)
 
 with the boundary DOF kept as physical coordinates (identity columns), the static
-constraint modes Psi = -K_ii^-1 K_ib, the fixed-interface modes Phi_i (M-normalised, frequency
-up to the cutoff) and static-correction vectors V (the interior static response to gravity,
-to a torque at an interior torque node, and the rotating bow shapes and their static
-responses), made M_ii-orthogonal to Phi_i and to each other. K is the shaft stiffness plus the
-bearings' (the linear force elements); M is the healthy M0.
+constraint modes Psi = -K_ii^-1 K_ib and the fixed-interface modes Phi_i (M-normalised,
+frequency up to the cutoff); the interior static responses to the constant loads (c) and to
+the bow of each bowed node turned by its actual angle (G1, G2) are added outside T, so that
+they cost no coordinate and no frequency. K is the shaft stiffness plus the bearings' (the
+linear force elements); M is the healthy M0.
 
 The compiled kernel evaluates the full forces at the expanded state and projects them,
-f_r = T^T f; the reduced mass matrix is T^T M0 T plus the eccentric couplings at the boundary
-nodes (their x, y, theta are identity columns of T), solved by the same Woodbury identity as
-the full general mass solver (:mod:`gearrotor.dynamics.mass`).
+f_r = T^T f; the reduced mass matrix is T^T M0 T plus the eccentric couplings of each
+eccentric node through the rows of T at its x, y, theta.
 """
 
 from __future__ import annotations
@@ -267,7 +267,7 @@ def reduce(asm, reduction: Reduction, system=None) -> ReducedBasis:
 #: Steps per period of the fastest mode of the reduced model and per mesh period at least
 #: (docs/reduction.md, "Time step").
 STEPS_PER_FASTEST_PERIOD = 3.0
-STEPS_PER_MESH_PERIOD = 20.0
+STEPS_PER_MESH_PERIOD = 80.0
 
 
 def reduced_time_step(f_max: float, mesh_frequency: float, sample_dt: float) -> float:
@@ -287,8 +287,8 @@ def reduced_time_step(f_max: float, mesh_frequency: float, sample_dt: float) -> 
 def reduced_params(asm, basis: ReducedBasis):
     """The kernel data of the reduced model (:class:`~gearrotor.dynamics.kernel.KernelData`):
     ``asm.params()`` with the basis, the shifts and the reduced mass solve: (T^T M0 T)^-1 with
-    the held DOF's row and column zero, and for the eccentric nodes its products with the rows
-    of T at their x, y, theta (the Woodbury identity over their couplings, docs/reduction.md)."""
+    the held DOF's row and column zero, and T^T M0 T itself for the eccentric couplings
+    formed per evaluation (docs/reduction.md)."""
     P = asm.params()
     T = basis.T
     nd, nr = T.shape
@@ -306,17 +306,24 @@ def reduced_params(asm, basis: ReducedBasis):
     inv = np.linalg.inv(Mr[np.ix_(keep, keep)])
     Minv[np.ix_(keep, keep)] = 0.5 * (inv + inv.T)
     ecc = np.array([i for i in range(asm.n_nodes) if asm.node_f[i, NF_E] != 0.0 and i != held], dtype=np.int64)
-    cols = asm.dof[ecc].reshape(-1)
-    Te = T[cols]
+    Mc = Mr.copy()
+    if held >= 0:
+        h = int(red_dof[held, 2])
+        Mc[h, :] = 0.0
+        Mc[:, h] = 0.0
+        Mc[h, h] = 1.0
+    grange = np.zeros((basis.gnode.size, 2), dtype=np.int64)
+    for k in range(basis.gnode.size):
+        nz = np.nonzero((basis.G1[k] != 0.0) | (basis.G2[k] != 0.0))[0]
+        grange[k] = (nz[0], nz[-1] + 1) if nz.size else (0, 0)
     c = np.ascontiguousarray
     Z = [c((Minv @ (T.T @ (asm.M0 @ G.T))).T) if G.shape[0] else np.zeros((0, nr)) for G in (basis.G1, basis.G2)]
     return P._replace(
-        ecc=ecc, mee=c(Te @ Minv @ Te.T) if cols.size else np.zeros((0, 0)),
-        cap=np.zeros((2 * ecc.size, 2 * ecc.size + 1)),
+        ecc=ecc, mee=c(0.5 * (Mc + Mc.T)), cap=np.zeros((nr, nr)),
         red_kind=np.zeros((0, 0), dtype=np.int8), red_T=c(T), red_Tt=c(T.T), red_q=np.zeros(nd), red_qd=np.zeros(nd),
         red_f=np.zeros(nr), red_dof=red_dof, red_c=c(basis.c), red_gnode=c(basis.gnode), red_G1=basis.G1,
         red_G2=basis.G2, red_Z1=Z[0], red_Z2=Z[1], red_gw=np.zeros((basis.gnode.size, 4)), red_Minv=c(Minv),
-        red_Ze=c(Te @ Minv) if cols.size else np.zeros((0, nr)),
+        red_u=np.zeros(nr), red_grange=grange,
     )  # fmt: skip
 
 
