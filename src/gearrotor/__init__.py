@@ -22,6 +22,7 @@ from .model.system import System
 from .results import Result, load
 from .simulation import Simulation, SimulationOptions, simulate
 from .solvers.base import SolverOptions
+from .dynamics.reduction import Reduction
 
 
 def __getattr__(name: str):
@@ -36,5 +37,5 @@ def __getattr__(name: str):
 __all__ = [
     "__version__", "analysis", "studies", "ConfigError", "GearRotorError", "SimulationError", "presets", "Bearing", "Bow", "Disk",
     "Drive", "Eccentricity", "Gear", "Material", "Mesh", "Shaft", "rpm", "System", "Result", "load",
-    "Simulation", "SimulationOptions", "simulate", "SolverOptions",
+    "Simulation", "SimulationOptions", "simulate", "SolverOptions", "Reduction",
 ]  # fmt: skip
