@@ -216,3 +216,12 @@ def test_configuration_key_round_trips():
         with pytest.raises(ConfigError) as e:
             loads(text.replace("[simulation]", f"[simulation]\nreduction = {bad}"))
         assert e.value.field == field, bad
+
+
+def test_simulate_takes_the_reduction_by_name():
+    s = gr.presets.paper(bow={"pinion_shaft": 0.05e-3})
+    res = gr.simulate(s, transient=0.0, duration=0.0006, sample_dt=30e-6, reduction="auto")
+    assert res.ds.attrs["reduction_n"] == 8 and res.ds.attrs["reduction_cutoff"] == pytest.approx(5000.0)
+    assert "reduction_n" not in gr.simulate(s, transient=0.0, duration=0.0006, sample_dt=30e-6, reduction="none").ds.attrs
+    with pytest.raises(ConfigError):
+        gr.simulate(s, transient=0.0, duration=0.0006, reduction="fast")
