@@ -26,6 +26,7 @@ from .model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Mater
 from .model.system import System
 from .options import SimulationOptions
 from .solvers.base import SolverOptions
+from .dynamics.reduction import Reduction
 
 if TYPE_CHECKING:  # pragma: no cover - what the lazy names below resolve to, for type checkers and editors
     from . import analysis, studies
@@ -67,5 +68,5 @@ def __dir__() -> list[str]:
 __all__ = [
     "__version__", "analysis", "studies", "ConfigError", "GearRotorError", "SimulationError", "presets", "Bearing", "Bow", "Disk",
     "Drive", "Eccentricity", "Gear", "Material", "Mesh", "Shaft", "rpm", "System", "Result", "load",
-    "Simulation", "SimulationOptions", "simulate", "SolverOptions",
+    "Simulation", "SimulationOptions", "simulate", "SolverOptions", "Reduction",
 ]  # fmt: skip

@@ -25,7 +25,10 @@ noisy shared machine changes both sides alike. The JSON written by ``--json`` ho
   ``speedup`` (:mod:`.endtoend`);
 - ``roofline``: for ``paper`` and ``paper-fe``, ``ns_per_rhs`` against ``roofline_ns`` (the
   flops and bytes of one evaluation at the measured peak of one core) and their ``ratio``
-  (:mod:`.roofline`).
+  (:mod:`.roofline`);
+- ``reduced``: for ``paper`` and ``paper-fe``, mesh periods per second of the Craig-Bampton
+  reduced model (default cutoff) against the full model, with the reduced model's errors
+  (:mod:`.reduced`).
 
 ``--quick`` shortens every span (for the tests), keeping the structure.
 """
@@ -319,6 +322,12 @@ def _roofline(quick: bool = False) -> dict:
     return roofline_run(quick)
 
 
+def _reduced(quick: bool = False) -> dict:
+    from .reduced import speed
+
+    return speed(quick)
+
+
 def run(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     """Run every benchmark; return the JSON-ready dictionary."""
     out: dict = {"quick": quick, "machine": machine()}
@@ -327,7 +336,8 @@ def run(quick: bool = False, log: Callable[[str], None] = print) -> dict:
              ("baseline", "baseline (NumPy + SciPy DOP853)", baseline), ("sweep", "sweep", sweep),
              ("memory", "memory", memory), ("startup", "start-up", startup),
              ("paper_study", "paper study, end to end", _paper_study), ("study_grid", "64-case bow grid", _study_grid),
-             ("roofline", "roofline of one right-hand side", _roofline))  # fmt: skip
+             ("roofline", "roofline of one right-hand side", _roofline),
+             ("reduced", "reduced-order models", _reduced))  # fmt: skip
     for key, label, bench in steps:
         log(f"{label} ...")
         out[key] = bench(quick)
@@ -371,6 +381,11 @@ def report(res: dict) -> str:
             lines.append(f"roofline      {name}: {r['ns_per_rhs']:.0f} ns per RHS, roofline {r['roofline_ns']:.0f} ns "
                          f"({r['flops']:.0f} flop, {r['bytes'] / 1e3:.1f} kB; peak {r['peak_flops'] / 1e9:.1f} Gflop/s, "
                          f"{r['bandwidth_bytes_per_s'] / 1e9:.0f} GB/s): {r['ratio']:.1f}x from the limit")
+    for name, r in (res.get("reduced") or {}).items():
+        lines.append(f"reduced       {name}: {r['reduced_mesh_periods_per_s']:.0f} against {r['full_mesh_periods_per_s']:.0f} "
+                     f"mesh periods/s ({r['ratio']:.2f}x; dt {r['reduced_dt_s'] * 1e6:.3g} against "
+                     f"{r['full_dt_s'] * 1e6:.3g} us); errors RMS {r['rms_err']:+.2%}, A(f_m) {r['a_fm_err']:+.2%}, "
+                     f"A(f_p) {r['a_fp_err']:+.2%}, p2p {r['p2p_err']:+.2%}")
     return "\n".join(lines)
 
 

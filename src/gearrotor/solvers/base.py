@@ -83,8 +83,14 @@ def default_time_step(f_max: float, mesh_frequency: float, sample_dt: float, loc
     target = 1.0 / (n * f_max) if f_max > 0 else math.inf
     if mesh_frequency > 0:
         target = min(target, 1.0 / (STEPS_PER_MESH_PERIOD * mesh_frequency))
+    return on_sample_grid(target, sample_dt)
+
+
+def on_sample_grid(target: float, sample_dt: float) -> float:
+    """The largest step (s) at most ``target`` that divides ``sample_dt`` or is a whole
+    number of ``sample_dt`` (``sample_dt`` itself for an infinite target)."""
     if not math.isfinite(target):
-        target = sample_dt
+        return sample_dt
     if target >= sample_dt:
         return sample_dt * max(1, math.floor(target / sample_dt * (1 + 1e-12)))
     nsub = max(1, math.ceil(sample_dt / target * (1 - 1e-12)))
