@@ -159,20 +159,24 @@ class _ProcessBackend:
     def abort(self) -> None:
         """Stop the pool now: cancel what waits, end the worker processes."""
         pool, self._pool = self._pool, None
-        if pool is None:
-            return
-        processes = list(getattr(pool, "_processes", {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for p in processes:
-            if p.is_alive():
-                p.terminate()
-        for p in processes:
-            p.join(timeout=5)
+        if pool is not None:
+            stop_pool(pool)
 
     def close(self) -> None:
         pool, self._pool = self._pool, None
         if pool is not None:
             pool.shutdown(wait=True)
+
+
+def stop_pool(pool: cf.ProcessPoolExecutor) -> None:
+    """Stop ``pool`` now: cancel the futures that wait, terminate and join its worker processes."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    for p in processes:
+        p.join(timeout=5)
 
 
 def _worker_init(driver: int | None = None) -> None:

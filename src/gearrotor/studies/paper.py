@@ -231,7 +231,7 @@ def _run_parallel(order, systems, options, out, pending, progress, on_case, work
     import tempfile
 
     from ..results.result import Result
-    from .backends import _worker_init
+    from .backends import _worker_init, stop_pool
 
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
     tmp = Path(tempfile.mkdtemp(prefix=".paper-", dir=out))
@@ -284,13 +284,7 @@ def _run_parallel(order, systems, options, out, pending, progress, on_case, work
                     on_case(case, Result.load(out / case_file(case), lazy=True), wall)
             submit()
     except BaseException:
-        processes = list(getattr(pool, "_processes", {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for p in processes:
-            if p.is_alive():
-                p.terminate()
-        for p in processes:
-            p.join(timeout=5)
+        stop_pool(pool)
         raise
     finally:
         if bar is not None:
