@@ -26,7 +26,7 @@ from .model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Mater
 from .model.system import System
 from .options import SimulationOptions
 from .solvers.base import SolverOptions
-from .dynamics.reduction import Reduction
+from .options import Reduction
 
 if TYPE_CHECKING:  # pragma: no cover - what the lazy names below resolve to, for type checkers and editors
     from . import analysis, studies

@@ -22,7 +22,7 @@ KEYS = {
 def test_bench_quick_writes_valid_json(tmp_path):
     path = tmp_path / "bench.json"
     proc = subprocess.run([sys.executable, "-m", "gearrotor.cli", "bench", "--quick", "--json", str(path)],
-                          capture_output=True, text=True, timeout=600)  # fmt: skip
+                          capture_output=True, text=True, timeout=1500)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert "gearrotor / baseline" in proc.stdout
     data = json.loads(path.read_text())

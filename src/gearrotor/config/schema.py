@@ -18,7 +18,7 @@ from ..model import elements as el
 from ..model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Material, Mesh, Shaft
 from ..mesh.stiffness import ISO6336, ISO_WAVES, STIFFNESS_MODELS, Fourier, PotentialEnergy, Table
 from ..model.system import System
-from ..dynamics.reduction import BOUNDARIES, HARMONICS, Reduction
+from ..options import BOUNDARIES, HARMONICS, Reduction
 from ..options import SimulationOptions
 from ..solvers.base import SOLVERS, SolverOptions, substeps
 from ..units import describe as _expected

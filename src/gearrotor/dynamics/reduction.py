@@ -30,66 +30,9 @@ from .._memo import Memo
 from ..errors import ConfigError
 from .layout import NF_E, PI_HELD
 
-BOUNDARIES = ("nonlinear", "forces")
-#: Default number of mesh harmonics resolved by the fixed-interface modes: the cutoff is
-#: HARMONICS times the highest mesh frequency (docs/reduction.md, "Cutoff").
-HARMONICS = 6.0
+from ..options import BOUNDARIES, HARMONICS, Reduction  # noqa: F401  (the options, re-exported)
 
 _BASES = Memo(8)
-
-
-@dataclass(frozen=True)
-class Reduction:
-    """A Craig-Bampton reduction of the linear structure (docs/reduction.md).
-
-    Parameters
-    ----------
-    cutoff : float or None
-        Highest frequency of the fixed-interface modes kept (Hz); ``math.inf`` keeps them
-        all (the reduced model then spans the full one). ``None``: ``harmonics`` times the
-        highest nominal mesh frequency.
-    harmonics : float
-        Number of mesh harmonics for the default cutoff.
-    boundary : str
-        ``"nonlinear"`` (default): the physical DOF are those the nonlinear forces act on:
-        x, y, theta of the mesh nodes and the eccentric nodes, and the held theta of a
-        ``speed`` drive; the bearings and torques (linear) act through the expansion.
-        ``"forces"``: also x, y, theta of the bearing and torque nodes.
-    """
-
-    cutoff: float | None = None
-    harmonics: float = HARMONICS
-    boundary: str = "nonlinear"
-
-    def __post_init__(self):
-        if self.cutoff is not None:
-            c = self.cutoff
-            if isinstance(c, bool) or not isinstance(c, (int, float)) or math.isnan(c) or not c > 0:
-                raise ConfigError("reduction.cutoff", f"must be a positive frequency in Hz (or inf, or None for the "
-                                                      f"default), got {c!r}")  # fmt: skip
-        h = self.harmonics
-        if isinstance(h, bool) or not isinstance(h, (int, float)) or not (math.isfinite(h) and h > 0):
-            raise ConfigError("reduction.harmonics", f"must be a positive number of mesh harmonics, got {h!r}")
-        if self.boundary not in BOUNDARIES:
-            raise ConfigError("reduction.boundary", f"unknown boundary {self.boundary!r}; expected one of {BOUNDARIES}")
-
-    @classmethod
-    def parse(cls, value) -> "Reduction | None":
-        """``"none"`` -> None, ``"auto"`` -> the default :class:`Reduction`, a Reduction as is."""
-        if value is None or isinstance(value, Reduction):
-            return value
-        if isinstance(value, str) and value.strip().lower() in ("none", "auto"):
-            return None if value.strip().lower() == "none" else cls()
-        raise ConfigError("reduction", f"expected 'none', 'auto' or a Reduction, got {value!r}")
-
-    def cutoff_for(self, system) -> float:
-        """The cutoff (Hz) for ``system``: :attr:`cutoff`, or ``harmonics`` times its highest mesh frequency."""
-        if self.cutoff is not None:
-            return float(self.cutoff)
-        fm = max((system.mesh_geometry(m).mesh_frequency for m in system.meshes), default=0.0)
-        if fm <= 0:
-            raise ConfigError("reduction.cutoff", "the system has no mesh to take the default cutoff from: give a cutoff")
-        return self.harmonics * fm
 
 
 @dataclass(frozen=True)
