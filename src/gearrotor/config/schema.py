@@ -20,7 +20,7 @@ from ..mesh.stiffness import ISO6336, ISO_WAVES, STIFFNESS_MODELS, Fourier, Pote
 from ..model.system import System
 from ..options import BOUNDARIES, HARMONICS, Reduction
 from ..options import SimulationOptions
-from ..solvers.base import SOLVERS, SolverOptions, substeps
+from ..solvers.base import SOLVERS, SolverOptions, step_grid
 from ..units import describe as _expected
 from ..units import to_si
 
@@ -426,7 +426,7 @@ def _simulation(t: _Table) -> SimulationOptions:
     )
     t.finish()
     if solver.dt is not None:
-        substeps(solver.dt, opt.sample_dt)  # the output interval must be a whole number of steps
+        step_grid(solver.dt, opt.sample_dt)  # one of dt and the output interval a whole multiple of the other
     return opt
 
 

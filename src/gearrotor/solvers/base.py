@@ -103,15 +103,11 @@ def step_grid(dt: float, sample_dt: float) -> tuple[int, int]:
     One of the two is 1: ``sample_dt`` must be a whole multiple of ``dt``, or ``dt`` a whole
     multiple of ``sample_dt`` (the samples inside a step then come from the dense output).
     """
-    for a, b in ((sample_dt, dt), (dt, sample_dt)):
-        n = round(a / b)
-        if n >= 1 and abs(n * b - a) <= 1e-9 * a:
-            return (int(n), 1) if a is sample_dt else (1, int(n))
+    n = round(sample_dt / dt)
+    if n >= 1 and abs(n * dt - sample_dt) <= 1e-9 * sample_dt:
+        return int(n), 1
+    n = round(dt / sample_dt)
+    if n >= 1 and abs(n * sample_dt - dt) <= 1e-9 * dt:
+        return 1, int(n)
     raise ConfigError("simulation.dt", f"the output interval {sample_dt:.6g} s must be a whole multiple of dt = {dt:.6g} s, "
                       "or dt a whole multiple of the output interval")  # fmt: skip
-
-
-def substeps(dt: float, sample_dt: float) -> int:
-    """Number of steps of ``dt`` per output sample (1 when a step spans several samples);
-    raises :class:`ConfigError` unless one is a whole multiple of the other (:func:`step_grid`)."""
-    return step_grid(dt, sample_dt)[0]
