@@ -110,3 +110,27 @@ def test_gear_train_speeds_torques_and_static_mesh_forces():
     r = gr.simulate(system, transient=0.02, duration=0.02)
     assert np.all(r.ds["contact"].values == 1)
     assert r.ds["mesh_force"].isel(mesh=1).mean() == pytest.approx(80.0 / g3.base_radius, rel=0.02)
+
+
+@pytest.mark.parametrize("table", [False, True])
+def test_static_equilibrium_has_no_damping_force_and_no_speed(table):
+    """docs/model.md §8: nothing moves in the static equilibrium. With a static transmission
+    error (first harmonic, or a table) turning at the nominal speed, the mesh damping force of
+    its rate once entered it (a shift of 1e-4 of the solution between 2000 and 18 000 rpm, and
+    a study's later cases, sharing the memoised equilibrium of the first, depended on which
+    speed came first): the equilibrium must be that of an undamped mesh, at any speed."""
+    def system(speed_rpm, damping):
+        s = gr.presets.paper()
+        te = {"static_te_table": tuple((i / 8, 3e-6 * math.cos(2 * math.pi * i / 8)) for i in range(8))} if table \
+            else {"static_te": ((3e-6, 0.4),)}  # fmt: skip
+        mesh = replace(s.meshes[0], damping_ratio=damping, **te)
+        return replace(s, meshes=(mesh,), drive=replace(s.drive, input_speed=gr.rpm(speed_rpm)))
+
+    slow = static_equilibrium(assemble(system(2000.0, 0.07)))
+    fast = static_equilibrium(assemble(system(18000.0, 0.07)))
+    undamped = static_equilibrium(assemble(system(18000.0, 0.0)))
+    np.testing.assert_array_equal(slow, fast)
+    np.testing.assert_allclose(fast, undamped, rtol=1e-12, atol=1e-15)
+    plain = gr.presets.paper()  # and the static error does move it: the test sees it
+    assert np.max(np.abs(fast - static_equilibrium(assemble(replace(plain, drive=replace(plain.drive,
+                                                                 input_speed=gr.rpm(18000.0))))))) > 1e-9

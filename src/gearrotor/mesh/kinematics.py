@@ -141,7 +141,8 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out, rev):
     dof : 2-D int array
         (node, 3) map to the x, y, theta DOF indices.
     static_mode : int
-        1: mean stiffness and drive-flank contact imposed (static equilibrium, linearisation).
+        1: mean stiffness and drive-flank contact imposed, the nominal rotation frozen (no rate
+        of the static transmission error from it): static equilibrium, linearisation.
     mode : int
         ``MODE_AUTO`` (stiffness from the mesh position), or ``MODE_SINGLE`` / ``MODE_DOUBLE``
         imposed by an integrator that has located the switch and steps up to it.
@@ -182,12 +183,16 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out, rev):
     phi0, w0 = nominal_angle(node_f, na, t)
     u = sigma * mf[MF_ZA] * (phi0 + tha) / (2.0 * math.pi) + mf[MF_S0]  # mesh cycles, unwrapped
     s = u - math.floor(u)
-    # static transmission error e_s(s) = sum_k A_k cos(2 pi k s + phase_k), and its rate
+    # static transmission error e_s(s) = sum_k A_k cos(2 pi k s + phase_k), and its rate; in the
+    # static mode the nominal rotation is frozen (nothing moves in a static equilibrium: no
+    # damping force from e_s turning at the nominal speed, so the equilibrium, and the
+    # linearisation about it, do not depend on the speed, docs/model.md §8)
     es = 0.0
     esd = 0.0
+    w_turn = wa if static_mode == 1 else w0 + wa
     n_es = int(mf[MF_NES])
     if n_es > 0:
-        sdot = sigma * mf[MF_ZA] * (w0 + wa) / (2.0 * math.pi)
+        sdot = sigma * mf[MF_ZA] * w_turn / (2.0 * math.pi)
         for h in range(n_es):
             amp = mf[MF_ES + 2 * h]
             if amp != 0.0:
@@ -204,7 +209,7 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out, rev):
         e0 = mf[MF_ESTAB + j]
         de = mf[MF_ESTAB + j1] - e0
         es += e0 + (x - j) * de
-        esd += de * n_et * sigma * mf[MF_ZA] * (w0 + wa) / (2.0 * math.pi)
+        esd += de * n_et * sigma * mf[MF_ZA] * w_turn / (2.0 * math.pi)
     n_rv = int(mf[MF_NREV])
     jr = 0
     jr1 = 0
@@ -220,7 +225,7 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out, rev):
         e0 = rev[2 * n_rv + jr]
         de = rev[2 * n_rv + jr1] - e0
         es += e0 + frr * de
-        esd += de * (n_rv / per) * sigma * mf[MF_ZA] * (w0 + wa) / (2.0 * math.pi)
+        esd += de * (n_rv / per) * sigma * mf[MF_ZA] * w_turn / (2.0 * math.pi)
     te = sigma * (r_ba * tha + r_bb * thb)
     ted = sigma * (r_ba * wa + r_bb * wb)
 
