@@ -29,6 +29,7 @@ from .dynamics.layout import NF_E, NF_RHO
 #: that change only bow, eccentricity, phase or speed share them).
 _EQUILIBRIA = Memo(8)
 _RATES = Memo(8)
+_REDUCED_EQUILIBRIA = Memo(8)
 
 
 def _healthy(system: System, with_speed: bool) -> System:
@@ -169,9 +170,14 @@ class Simulation:
         """State [q, qd] at t = 0: the healthy static equilibrium, zero vibration velocity
         (of a reduced model: [q_r, qd_r], the closest to that, docs/reduction.md)."""
         if self.basis is not None:
-            from .dynamics.reduction import reduced_initial_state
+            from .dynamics.reduction import reduced_equilibrium, reduced_initial_state
 
-            return reduced_initial_state(self.assembly, self.basis, self.equilibrium)
+            # the reduced equilibrium is that of the healthy system in this basis: cases that
+            # change only the bow, the eccentricity or the speed (with the same basis) reuse it
+            b = self.basis
+            key = (_healthy(self.system, with_speed=False), b.T.tobytes(), b.c.tobytes())
+            q_r = _REDUCED_EQUILIBRIA.get(key, lambda: reduced_equilibrium(self.assembly, b, self.equilibrium))
+            return reduced_initial_state(self.assembly, b, self.equilibrium, q_r.copy())
         n = self.assembly.n_dof
         y0 = np.zeros(2 * n)
         y0[:n] = self.equilibrium

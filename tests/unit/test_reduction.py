@@ -166,6 +166,28 @@ def test_reduced_equilibrium_is_the_full_one():
         assert np.max(np.abs(basis.expand(q_r) - q0)) <= 1e-9 * np.max(np.abs(q0))
 
 
+def test_cases_of_a_study_share_the_reduced_equilibrium():
+    """The reduced equilibrium is memoised by the healthy system and the basis: a case that
+    changes only the bow reuses it, and starts from the state computed from scratch."""
+    from gearrotor.dynamics.reduction import reduced_initial_state
+    from gearrotor.simulation import _REDUCED_EQUILIBRIA, Simulation
+
+    opts = gr.SimulationOptions(transient=0.0, duration=0.001, reduction=Reduction())
+    _REDUCED_EQUILIBRIA.clear()
+    a = Simulation(_bent_paper(), opts)
+    y_a = a.initial_state()
+    b = Simulation(gr.presets.paper(bow={"pinion_shaft": 0.03e-3, "gear_shaft": 0.01e-3}), opts)
+    y_b = b.initial_state()
+    assert (_REDUCED_EQUILIBRIA.misses, _REDUCED_EQUILIBRIA.hits) == (1, 1)
+    for sim, y in ((a, y_a), (b, y_b)):
+        fresh = reduced_initial_state(sim.assembly, sim.basis, sim.equilibrium)
+        np.testing.assert_array_equal(y, fresh)
+    assert not np.array_equal(y_a, y_b)  # the bow responses' projections differ
+    c = Simulation(gr.presets.paper(kinematics="linear"), opts)  # another healthy system: its own
+    c.initial_state()
+    assert _REDUCED_EQUILIBRIA.misses == 2
+
+
 def test_default_reduction_matches_the_full_model_on_the_paper_case():
     """The 0.05 mm case over one pinion revolution after 0.06 s, both sampled at 30 us: the
     full model at its 10 us step, the reduced one at its own (15 us: 80 per mesh period)."""

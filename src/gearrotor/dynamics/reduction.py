@@ -500,14 +500,15 @@ def reduced_equilibrium(asm, basis: ReducedBasis, q_full: np.ndarray, tol: float
     return q_r
 
 
-def reduced_initial_state(asm, basis: ReducedBasis, q_full: np.ndarray) -> np.ndarray:
+def reduced_initial_state(asm, basis: ReducedBasis, q_full: np.ndarray, q_r: np.ndarray | None = None) -> np.ndarray:
     """The reduced state [q_r, qd_r] at t = 0 closest to the full model's start [q_full, 0]
     (the healthy static equilibrium at rest, the bowed shafts not yet deflected): the
-    reduced equilibrium less the M-projections of the bow responses at the nodes' angles at
-    t = 0 and of their rate at the nominal speeds."""
+    reduced equilibrium (``q_r`` if given, else :func:`reduced_equilibrium`) less the
+    M-projections of the bow responses at the nodes' angles at t = 0 and of their rate at the
+    nominal speeds."""
     n = basis.n_r
     y0 = np.zeros(2 * n)
-    y0[:n] = reduced_equilibrium(asm, basis, q_full)
+    y0[:n] = reduced_equilibrium(asm, basis, q_full) if q_r is None else q_r
     if basis.gnode.size:
         from .layout import NF_OMEGA
 
