@@ -50,6 +50,25 @@ def paper_2000():
     return _pair(paper(), 20)
 
 
+def test_start_monodromy_is_the_dense_monodromy_at_the_start(paper_2000):
+    """``start_monodromy``: the forward-difference monodromy at the state Newton starts from;
+    started on the dense path's orbit, its multipliers are the dense path's (central
+    differences, another code) within 1e-5, and the orbit is the same."""
+    from gearrotor.analysis.periodic import floquet_multipliers
+
+    dense = paper_2000["dense"][0]
+    flow = FlowMap(paper())
+    orbit = find_periodic_orbit(paper(), y0=dense.y0, flow=flow, start_monodromy=True,
+                                options=ShootingOptions(settle_periods=0, jacobian="krylov"))  # fmt: skip
+    M0 = orbit.start_monodromy
+    free = np.array([i for i in range(2 * flow.n) if i not in flow.held])
+    assert M0.shape == (free.size, free.size)
+    mu, _ = floquet_multipliers(M0, flow, dense.y0, 0.0, orbit.scale, free)
+    assert _matched(dense.multipliers[:16], mu) <= 1e-5
+    assert np.max(np.abs(orbit.y0 - dense.y0) / orbit.scale) <= 1e-8
+    assert paper_2000["krylov"][0].start_monodromy is None  # only when asked
+
+
 def _matched(a: np.ndarray, b: np.ndarray) -> float:
     """Largest distance from a multiplier of ``a`` to the nearest of ``b``."""
     return float(max(np.min(np.abs(b - m)) for m in a))
@@ -117,9 +136,12 @@ def test_continuation_equals_sweep_on_the_stable_branch(branch_and_sweep):
     assert cmp["rms"] <= 5e-3 and cmp["p2p"] <= 5e-3, cmp
 
 
-def test_branch_multipliers_equal_dense_at_the_last_point(branch_and_sweep):
+@pytest.mark.parametrize("k", [0, -1])
+def test_branch_multipliers_equal_dense_at_the_first_and_last_points(branch_and_sweep, k):
+    """The first point's come from the model seeded with the monodromy at the start of the
+    first orbit's Newton iteration (``start_monodromy``), made exact there by the recycled
+    probes; the last point's from the model recycled along the branch."""
     branch, _ = branch_and_sweep
-    k = -1
     s = system_at(float(branch.parameter[k]))
     flow = FlowMap(s, steps=int(branch.ds.attrs["steps_per_period"]))
     dense = find_periodic_orbit(s, y0=branch.ds["y0"].values[k], flow=flow,

@@ -214,10 +214,13 @@ def secant_update(Mhat: np.ndarray, pairs: list[tuple[np.ndarray, np.ndarray]]) 
 
 
 def newton_krylov(sh, X: np.ndarray, tol: float, max_iter: int, stall_tol: float, h: float, gmres_rtol: float,
-                  maxiter: int, central: bool = False, stats: KrylovStats | None = None):  # fmt: skip
+                  maxiter: int, central: bool = False, stats: KrylovStats | None = None,
+                  Mhat: np.ndarray | None = None, end: np.ndarray | None = None):  # fmt: skip
     """Newton on the periodicity residual and the phase condition, the steps by GMRES on the
     bordered system (module docstring), with the dense path's backtracking and convergence
-    tests (:func:`gearrotor.analysis.periodic.newton`).
+    tests (:func:`gearrotor.analysis.periodic.newton`). ``Mhat``, an approximation of M (e.g.
+    the monodromy at the start), preconditions every GMRES solve (:func:`bordered_step`);
+    ``end``: the period map at X if already integrated.
 
     Returns (X, end, residual, iterations, stats): ``end`` the period map at X (scaled).
     """
@@ -232,7 +235,10 @@ def newton_krylov(sh, X: np.ndarray, tol: float, max_iter: int, stall_tol: float
         end = sh.segment(Z, 0)
         return end, end - Z
 
-    end, r = evaluate(X)
+    if end is None:
+        end, r = evaluate(X)
+    else:
+        r = end - X
     for it in range(max_iter + 1):
         if not np.all(np.isfinite(r)):
             raise SimulationError("shooting diverged (a non-finite state)")
@@ -246,7 +252,7 @@ def newton_krylov(sh, X: np.ndarray, tol: float, max_iter: int, stall_tol: float
         rows, rr, cols = [], [], []
         if row is not None and c is not None:
             rows, rr, cols = [row], [float(X[row.astype(bool)][0] - target[0])], [c]
-        dX = bordered_step(op, r, rows, rr, cols, None, gmres_rtol, maxiter)
+        dX = bordered_step(op, r, rows, rr, cols, None, gmres_rtol, maxiter, Mhat)
         Xn, en_, rn, enorm = backtrack(X, dX, err, evaluate)  # the dense path's line search
         if enorm > 0.9 * err and err <= stall_tol:
             return X, end, err, it, stats

@@ -356,6 +356,11 @@ class PeriodicOrbit:
     monodromy : ndarray
         The monodromy matrix on the unknown components, in scaled coordinates (-); empty
         (0 x 0) from the Newton-Krylov path, which never forms it.
+    start_monodromy : ndarray or None
+        Newton-Krylov path with ``start_monodromy=True`` (:func:`find_periodic_orbit`): the
+        monodromy matrix at the state the Newton iteration started from (scaled as
+        ``monodromy``, one forward difference per unknown), which preconditioned its steps;
+        else None.
     scale : ndarray
         The scale of every state component (SI).
     residual : float
@@ -377,6 +382,7 @@ class PeriodicOrbit:
     mesh: int = 0
     min_samples: int = 256
     stability_tol: float = 1e-5
+    start_monodromy: np.ndarray | None = field(default=None, repr=False)
     _result: object = field(default=None, repr=False)
 
     @property
@@ -617,7 +623,8 @@ def _gauss_newton_step(J: np.ndarray, r: np.ndarray) -> np.ndarray:
 
 def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np.ndarray | None = None,
                         t0: float = 0.0, options: ShootingOptions | None = None, flow: FlowMap | None = None,
-                        scale: np.ndarray | None = None, multipliers: bool = True) -> PeriodicOrbit:  # fmt: skip
+                        scale: np.ndarray | None = None, multipliers: bool = True,
+                        start_monodromy: bool = False) -> PeriodicOrbit:  # fmt: skip
     """The periodic steady state of ``system`` by shooting (module docstring).
 
     Parameters
@@ -638,6 +645,11 @@ def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np
     multipliers : bool
         Newton-Krylov path only: False leaves the Floquet multipliers out (empty; no Arnoldi
         run), for a caller that computes them itself (the continuation's first point).
+    start_monodromy : bool
+        Newton-Krylov path only: form the monodromy matrix at the start state (one forward
+        difference per unknown), precondition every Newton step's GMRES with it, and keep it
+        as ``orbit.start_monodromy``: the continuation's first model of M, which its
+        recycled multipliers make exact at the orbit with a few products (docs/analyses.md).
 
     Returns
     -------
@@ -663,8 +675,12 @@ def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np
     if jacobian_method(opt, sh.nf) == "krylov":
         from .krylov import PeriodMapOperator, arnoldi_multipliers, newton_krylov
 
+        M0 = end = None
+        if start_monodromy:
+            op0 = PeriodMapOperator(sh, X, None, opt.fd_step)
+            M0, end = np.column_stack([op0.matvec(e) for e in np.eye(sh.nf)]), op0.end
         X, end, res, it, _ = newton_krylov(sh, X, opt.tol, opt.max_iter, opt.stall_tol, opt.fd_step, opt.krylov_tol,
-                                           opt.krylov_maxiter)  # fmt: skip
+                                           opt.krylov_maxiter, Mhat=M0, end=end)  # fmt: skip
         yfull = sh.full(X)
         mu, triv = np.empty(0, complex), np.empty(0, complex)
         if multipliers:
@@ -676,7 +692,7 @@ def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np
                 op = PeriodMapOperator(sh, X, end, opt.fd_step)
             mu, triv = arnoldi_multipliers(op, yfull, opt.krylov_multipliers)
         return PeriodicOrbit(yfull, t0, flow.period, mu, triv, np.empty((0, 0)), D, res, it, flow, opt.mesh,
-                             opt.min_samples, opt.stability_tol)  # fmt: skip
+                             opt.min_samples, opt.stability_tol, M0)  # fmt: skip
     X, J, blocks, res, it = newton(sh, X, opt.tol, opt.max_iter, opt.stall_tol)
     yfull = sh.full(X[: sh.nf])
     M = monodromy_from(blocks)

@@ -195,22 +195,39 @@ def broyden(prob, dv: np.ndarray, dr: np.ndarray) -> None:
 ARNOLDI_TOL = 1e-5
 
 
+def seed_model(prob, M: np.ndarray) -> None:
+    """Start both models of M from ``M``, the dense monodromy near the first point (the orbit's
+    Newton start, :func:`~gearrotor.analysis.find_periodic_orbit` with ``start_monodromy``):
+    the corrector's, and the spectral model of the recycled multipliers, which their probes
+    then make exact on the dominant eigenvectors at the first point (about 10 products instead
+    of a second dense monodromy there)."""
+    prob.Mhat = np.array(M, dtype=float)
+    prob.Mspec = prob.Mhat.copy()
+    prob.model_exact = True
+
+
 def multipliers(pt: KrylovPoint, opts, index: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """(nontrivial, trivial) leading Floquet multipliers at ``pt``, the point number ``index``
     of the branch.
 
-    ``opts.multipliers = "recycled"`` (default): at the first point the model of M is made
-    exact by n products (the dense M by forward differences, fewer than Arnoldi from scratch
-    needs on the paper preset's spectrum without a gap), then at every point by
-    :func:`~gearrotor.analysis.floquet_recycling.recycled_multipliers` on the model, reusing
-    the tangent's products; where that does not converge, and at every
-    ``multiplier_restart_every``-th point, by Arnoldi from scratch. ``"arnoldi"``: by
+    ``opts.multipliers = "recycled"`` (default): the model of M starts from a dense M by
+    forward differences (fewer products than Arnoldi from scratch needs on the paper preset's
+    spectrum without a gap): the one at the start of the first orbit's Newton iteration
+    (:func:`seed_model`), else, at the first point, that point's (n products); then at every
+    point, the first included, by
+    :func:`~gearrotor.analysis.floquet_recycling.recycled_multipliers` on the model; where that
+    does not converge, and at every ``multiplier_restart_every``-th point, by Arnoldi from
+    scratch. ``"arnoldi"``: by
     :func:`~gearrotor.analysis.krylov.arnoldi_multipliers` (to :data:`ARNOLDI_TOL`, from the
     uniform start vector: started from the last point's leading eigenvector, ARPACK missed a
     leading pair of the clustered spectrum) at every point; its products then update the
     model. The period integrations are added to ``prob.stability_periods``; with
-    ``opts.multiplier_check`` the from-scratch Arnoldi multipliers (to 1e-10, on products
-    of their own, not counted and not recycled) are left in ``prob.check_mu``.
+    ``opts.multiplier_check`` the leading multipliers of the point's dense monodromy (one
+    forward difference per unknown, on products of their own, not counted and not recycled)
+    are left in ``prob.check_mu``: an Arnoldi from scratch was not a safe reference, since on
+    the clustered spectrum it can miss a pair (to 1e-10, it missed the fourth pair at one
+    point of the frequency-response benchmark, :mod:`gearrotor.benchmarks.periodic`, where
+    the recycled multipliers and the dense monodromy agreed).
     """
     from .._blas import one_blas_thread
 
@@ -260,9 +277,12 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
     prob.multiplier_residual = residual
     prob.check_mu = None
     if opts.multiplier_check:
+        from ..analysis.periodic import floquet_multipliers
+
         start = prob.integrated_periods
         ref = PeriodMapOperator(pt.sh, pt.x, pt.end, so.fd_step, stats=KrylovStats())
-        prob.check_mu, _ = arnoldi_multipliers(ref, y, k, 1e-10)
+        M = np.column_stack([ref.matvec(e) for e in np.eye(ref.n)])
+        prob.check_mu = floquet_multipliers(M, pt.sh.flow, y, prob.t0, prob.D, pt.sh.free)[0][:k]
         prob.check_periods = getattr(prob, "check_periods", 0.0) + prob.integrated_periods - start
     return mu, triv
 
