@@ -33,7 +33,8 @@ def test_continue_command_writes_and_resumes(tmp_path):
     out = tmp_path / "out"
     r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
     assert r.exit_code == 0, r.output
-    assert "2 points, 2 stable" in r.output
+    assert "2 points, 2 stable; INCOMPLETE: the branch stopped inside the range: max_points reached" in r.output
+    assert "warning: continuation in mesh[0].damping_ratio: the branch stopped at mesh[0].damping_ratio = 0.07" in r.output
     for f in ("branch.nc", "branch.csv", "branch.png"):
         assert (out / f).is_file()
     first = load(out / "branch.nc")

@@ -130,8 +130,11 @@ def test_the_saltation_option_of_the_shooting_and_the_continuation():
     np.testing.assert_allclose(corrected.multipliers, mu_s, rtol=0, atol=1e-6)
     assert np.max(np.abs(corrected.multipliers - plain.multipliers)) > 1e-2  # the jumps matter here
     # along a branch: the records carry the corrected multipliers
-    branch = continue_orbits(lambda rpm: damped_pair(rpm), 16500.0, 16520.0, orbit=corrected, parameter="rpm",
-                             options=ContinuationOptions(max_points=2, shooting=shoot))  # fmt: skip
+    from gearrotor.studies import BranchStoppedWarning
+
+    with pytest.warns(BranchStoppedWarning, match="max_points = 2"):  # two points are enough here
+        branch = continue_orbits(lambda rpm: damped_pair(rpm), 16500.0, 16520.0, orbit=corrected, parameter="rpm",
+                                 options=ContinuationOptions(max_points=2, shooting=shoot))  # fmt: skip
     mu0 = branch.ds["multiplier_re"].values[0] + 1j * branch.ds["multiplier_im"].values[0]
     mu0 = mu0[np.isfinite(mu0)]
     assert max(np.min(np.abs(mu0 - m)) for m in mu_s[np.abs(mu_s) > 0.02]) <= 1e-5

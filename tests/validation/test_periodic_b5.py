@@ -81,3 +81,35 @@ def test_branch_saves_netcdf_and_csv(branch, tmp_path):
     back = load(path)
     np.testing.assert_allclose(back.parameter, branch.parameter)
     assert [b["label"] for b in back.bifurcations()] == ["fold", "fold"]
+
+
+def test_the_whole_branch_is_complete(branch, tmp_path):
+    from gearrotor.analysis import load
+
+    assert branch.complete and branch.ds.attrs["end"] == "p1" and branch.parameter[-1] >= 0.9
+    assert load(branch.save(tmp_path / "b5.nc")).complete
+
+
+def test_a_branch_that_stops_inside_the_range_says_so(tmp_path):
+    """Stopped by max_points, or by a corrector that fails down to ds_min (here: no system
+    between Omega = 0.6 and 0.85), the branch is marked incomplete and a warning names where it
+    stopped."""
+    from gearrotor.analysis import load
+    from gearrotor.errors import ConfigError
+    from gearrotor.studies import BranchStoppedWarning
+
+    opts = ContinuationOptions(dp_max=0.03, max_points=4, shooting=ShootingOptions(settle_periods=300))
+    with pytest.warns(BranchStoppedWarning, match=r"stopped at Omega = 0\.5\d+.*inside the range 0\.5 \.\. 0\.9.*max_points = 4"):
+        short = continue_orbits(ks_of_omega, 0.5, 0.9, parameter="Omega", options=opts)
+    assert not short.complete and short.ds.attrs["end"] == "max_points" and short.ds.sizes["point"] == 4
+    assert not load(short.save(tmp_path / "short.nc")).complete
+
+    def bounded(Omega: float):
+        if 0.6 < Omega < 0.85:
+            raise ConfigError("Omega", "no system between 0.6 and 0.85")
+        return ks_of_omega(Omega)
+
+    opts = ContinuationOptions(dp_max=0.03, ds_min=1e-3, shooting=ShootingOptions(settle_periods=300))
+    with pytest.warns(BranchStoppedWarning, match=r"stopped at Omega = 0\.(5|6)\d*.*ds_min = 0\.001"):
+        stuck = continue_orbits(bounded, 0.5, 0.9, parameter="Omega", options=opts)
+    assert not stuck.complete and stuck.ds.attrs["end"] == "ds_min" and stuck.parameter[-1] <= 0.6

@@ -78,9 +78,13 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
     count : int
         Floquet multipliers computed at each point (``krylov_multipliers``, the largest).
     check : bool
-        Also the from-scratch Arnoldi multipliers at every point (not counted in the cost;
+        Also the multipliers of the dense monodromy at every point (not counted in the cost;
         ``multiplier_check``): the result's ``multiplier_max_diff`` is the largest distance
-        from one of the leading ``krylov_multipliers - 1`` to the nearest Arnoldi one.
+        from one of the leading ``krylov_multipliers - 1`` to the nearest of those.
+
+    A branch that does not reach the end of the range (stopped inside it,
+    :attr:`~gearrotor.studies.Branch.complete` false, or turned back out past its start) gets
+    NaN cost ratios, and :func:`report` says so.
     """
     from functools import partial
 
@@ -104,13 +108,22 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
                                 multipliers=multipliers, multiplier_check=check,
                                 shooting=ShootingOptions(jacobian="krylov", settle_periods=SETTLE, krylov_tol=KRYLOV_TOL,
                                                          krylov_multipliers=count, min_samples=sopts.samples_per_period))  # fmt: skip
+    import warnings
+
+    from ..studies.periodic_continuation import BranchStoppedWarning
+
     t = time.perf_counter()
-    branch = continue_orbits(of, float(speeds[0]), float(speeds[-1]), parameter="input_speed", options=copts)
+    with warnings.catch_warnings():  # an incomplete branch is reported below, its ratios refused
+        warnings.simplefilter("ignore", BranchStoppedWarning)
+        branch = continue_orbits(of, float(speeds[0]), float(speeds[-1]), parameter="input_speed", options=copts)
     cont_wall = time.perf_counter() - t
     cont_periods = float(branch.ds.attrs["integrated_periods"])
     stab_periods = float(branch.ds.attrs.get("stability_periods", 0.0))
 
     cmp = compare(sweep, branch)
+    # a branch that stopped inside the range, or turned back out of it past its start, does
+    # not cover what the sweep covers: its costs compare nothing
+    whole = 1.0 if branch.ds.attrs["end"] == "p1" else math.nan
     diff = math.nan
     if check:
         z = branch.ds["multiplier_re"].values + 1j * branch.ds["multiplier_im"].values
@@ -126,9 +139,12 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
                   "settle_periods": sopts.settle_periods, "record_periods": sopts.record_periods},
         "continuation": {"wall_s": cont_wall, "periods": cont_periods, "points": int(branch.ds.sizes["point"]),
                          "folds": len(branch.bifurcations("fold")),
-                         "unstable_points": int(np.sum(~branch.stable))},
-        "ratio_periods": sweep_periods / cont_periods, "ratio_wall": sweep_wall / cont_wall,
-        "stability_periods": stab_periods, "ratio_periods_curve": sweep_periods / (cont_periods - stab_periods),
+                         "unstable_points": int(np.sum(~branch.stable)),
+                         "complete": branch.ds.attrs["end"] == "p1",
+                         "end": branch.ds.attrs["end_reason"], "last_rpm": float(branch.parameter[-1] * 30 / math.pi)},
+        "ratio_periods": whole * sweep_periods / cont_periods, "ratio_wall": whole * sweep_wall / cont_wall,
+        "stability_periods": stab_periods,
+        "ratio_periods_curve": whole * sweep_periods / (cont_periods - stab_periods),
         "stability_every": copts.stability_every, "multipliers": multipliers, "multiplier_max_diff": diff,
         "multiplier_checked_points": int(np.sum(branch.ds["checked"].values)),
         "max_separated_fraction": float(np.nanmax(branch.metric("separated_fraction"))),
@@ -191,6 +207,10 @@ def _local_cubic(p: np.ndarray, y: np.ndarray, stable: np.ndarray, k: int, w: fl
 def report(res: dict) -> str:
     """One paragraph of :func:`frequency_response`'s result."""
     s, c = res["sweep"], res["continuation"]
+    if not c["complete"]:
+        return (f"frequency response, paper preset at {res['torque_Nm']:g} N m, {res['rpm'][0]:g}-{res['rpm'][1]:g} "
+                f"rpm: does not cover the range, the branch {c['end']} at {c['last_rpm']:.0f} rpm after {c['points']} points and "
+                f"{c['periods']:.0f} periods; no cost ratio (the sweep covers the whole range)")  # fmt: skip
     return (f"frequency response, paper preset at {res['torque_Nm']:g} N m, {res['rpm'][0]:g}-{res['rpm'][1]:g} rpm, "
             f"{res['speeds']} speeds: sweep up+down {s['periods']:.0f} mesh periods, {s['wall_s']:.1f} s; "
             f"continuation {c['points']} points ({c['folds']} folds, {c['unstable_points']} unstable) "
@@ -201,7 +221,7 @@ def report(res: dict) -> str:
             f"{res['compared']} sweep steps compared: DTE RMS within {res['rms_max_rel_diff']:.2%}, "
             f"p2p within {res['p2p_max_rel_diff']:.2%} ({res['not_compared']} not period-1 or off the stable branch)"
             + ("" if not math.isfinite(res["multiplier_max_diff"]) else
-               f"; multipliers within {res['multiplier_max_diff']:.1e} of the from-scratch Arnoldi ones"))
+               f"; multipliers within {res['multiplier_max_diff']:.1e} of the dense monodromy's"))
 
 
 __all__ = ["frequency_response", "compare", "report", "system_at", "TORQUE", "RANGES"]

@@ -168,6 +168,13 @@ class Branch(AnalysisResult):
     def stable(self) -> np.ndarray:
         return self.ds["stable"].values.astype(bool)
 
+    @property
+    def complete(self) -> bool:
+        """Whether the branch left the parameter range (past its end, or turned back past its
+        start) rather than stopping inside it (``ds.attrs["end"]``, :data:`END_REASONS`; a
+        branch saved without it counts as complete)."""
+        return self.ds.attrs.get("end", "p1") in ("p1", "p0")
+
     def bifurcations(self, label: str | None = None) -> list[dict]:
         """The detected bifurcations (dicts: label, parameter, arclength, metrics), in order."""
         out = []
@@ -343,10 +350,12 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     steps = int(math.ceil(steps * periods / opts.shooting.segments) * opts.shooting.segments)
     resume = _load_checkpoint(checkpoint)
     if orbit is None and resume is None:
-        # the first point's multipliers come from the continuation (multipliers(), below)
+        # the first point's multipliers come from the continuation (multipliers(), below); with
+        # the recycled ones, from the monodromy at the start of the orbit's Newton iteration
         orbit = find_periodic_orbit(sys0, y0=y0, options=opts.shooting, multipliers=False,
                                     flow=FlowMap(sys0, periods * forcing_period(sys0), steps=steps,
-                                                 mesh=opts.shooting.mesh))  # fmt: skip
+                                                 mesh=opts.shooting.mesh),
+                                    start_monodromy=opts.multipliers == "recycled")  # fmt: skip
     if resume is not None:
         orbit = _orbit_from(resume, system_of, steps, opts, periods)
     prob = _Problem(system_of, p0, p1, orbit, opts, steps, periods)
@@ -378,9 +387,11 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
         stats = nk.KrylovStats()
         prob.last_stable = bool(records[-1]["stable"]) if records else True
         prob.Mhat = np.zeros((sh.nf, sh.nf))
+        if resume is None and orbit.start_monodromy is not None and orbit.start_monodromy.shape == prob.Mhat.shape:
+            nk.seed_model(prob, orbit.start_monodromy)
         pt = nk.KrylovPoint(prob, u, stats=stats)
         prob.dRdp = pt.dRdp
-        J, blocks = None, nk.multipliers(pt, opts)  # Arnoldi first: ~100 products teach the model
+        J, blocks = None, nk.multipliers(pt, opts)  # the first products teach the model
         e_p = np.zeros_like(u)
         e_p[-1] = sign
         tau = nk.tangent(prob, pt, ref, e_p if prev_tau is None else prev_tau, opts)
@@ -399,6 +410,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     from tqdm.auto import tqdm
 
     bar = tqdm(total=opts.max_points, desc=f"continue {parameter}", unit="pt", disable=not progress, leave=False)
+    end = "max_points"  # why the branch ends: END_REASONS
     try:
         while len(records) < opts.max_points:
             dpm = opts.dp_max
@@ -411,6 +423,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
             if new is None:
                 ds = ds_eff / 2
                 if ds < opts.ds_min:
+                    end = "ds_min"
                     break
                 continue
             if prob.krylov:
@@ -423,6 +436,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
                 except (SimulationError, ConfigError):
                     ds = ds_eff / 2
                     if ds < opts.ds_min:
+                        end = "ds_min"
                         break
                     continue
             else:
@@ -441,11 +455,13 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
             _save_checkpoint(checkpoint, records, tau, ds, parameter, prob)
             p = records[-1]["p"]
             if p < lo - 1e-12 * prob.width or p > hi + 1e-12 * prob.width:
+                end = "p1" if (p - p0) * sign > 0 else "p0"
                 break
     finally:
         bar.close()
     prob.last = (np.asarray(tau), float(ds))
     branch = _branch(records, parameter, opts, prob)
+    _mark_end(branch, end, parameter, p0, p1, opts)
     first = 0.0 if resume is not None or orbit.flow in prob._flows.values() else orbit.flow.integrated_steps / steps
     branch.ds.attrs["integrated_periods"] = prob.integrated_periods + first - getattr(prob, "check_periods", 0.0)
     branch.ds.attrs["jacobian"] = "krylov" if prob.krylov else "dense"
@@ -453,6 +469,36 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
         branch.ds.attrs["stability_periods"] = float(getattr(prob, "stability_periods", 0))
         branch.ds.attrs["multipliers"] = opts.multipliers
     return branch
+
+
+class BranchStoppedWarning(UserWarning):
+    """A continuation ended before its branch left the parameter range (:attr:`Branch.complete`)."""
+
+
+#: Why a branch ends (``Branch.ds.attrs["end"]``): it left the range past its end or, having
+#: turned back, past its start (both complete), or it stopped inside the range.
+END_REASONS = {
+    "p1": "left the range past its end",
+    "p0": "turned back and left the range past its start",
+    "ds_min": "stopped inside the range: the corrector failed down to the smallest step ds_min",
+    "max_points": "stopped inside the range: max_points reached",
+}
+
+
+def _mark_end(branch: "Branch", end: str, parameter: str, p0: float, p1: float, opts: ContinuationOptions) -> None:
+    """Record why ``branch`` ends; warn (:class:`BranchStoppedWarning`) where it stopped inside the range."""
+    import warnings
+
+    branch.ds.attrs["end"] = end
+    branch.ds.attrs["end_reason"] = END_REASONS[end]
+    if not branch.complete:
+        p = float(branch.parameter[-1])
+        hint = (f"ds_min = {opts.ds_min:g}: a turning point or a contact change it cannot step over; a smaller "
+                "ds_max or dp_max, or a start from the other end, may pass it") if end == "ds_min" else (
+                f"max_points = {opts.max_points}: raise it")  # fmt: skip
+        warnings.warn(f"continuation in {parameter}: the branch stopped at {parameter} = {p:.6g}, inside the "
+                      f"range {p0:.6g} .. {p1:.6g}, after {branch.ds.sizes['point']} points ({hint}); the branch "
+                      "covers only part of the range", BranchStoppedWarning, stacklevel=3)  # fmt: skip
 
 
 def _krylov_extras(prob: _Problem, record: dict, checked: bool) -> None:
@@ -731,4 +777,4 @@ def _orbit_from(resume, system_of, steps, opts, periods) -> PeriodicOrbit:
                          resume["scale"], 0.0, 0, flow)  # fmt: skip
 
 
-__all__ = ["ContinuationOptions", "Branch", "continue_orbits", "detect", "LABELS"]
+__all__ = ["ContinuationOptions", "Branch", "continue_orbits", "detect", "LABELS", "BranchStoppedWarning", "END_REASONS"]
