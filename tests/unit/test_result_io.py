@@ -143,3 +143,26 @@ def test_a_dataset_the_direct_writer_cannot_write_goes_through_xarray(tmp_path):
     write_netcdf(ds, tmp_path / "c.nc")
     with xr.open_dataset(tmp_path / "c.nc") as back:
         xr.testing.assert_identical(back.load(), ds)
+
+
+def test_a_streamed_run_caches_two_chunks_per_variable(tmp_path, monkeypatch):
+    """A long streamed run must not grow with its length: netCDF-C 4.10 caches up to 64 MiB of
+    chunks per variable by default, and the written chunks of a 10^6-sample run stayed there
+    (a peak of 558 MB against 267 MB, ``gearrotor bench`` memory figure). Each variable of the
+    store keeps at most two of its chunks, the written ones evicted first."""
+    from gearrotor.results.store import NetCDFStore
+
+    seen = {}
+    original = NetCDFStore.close
+
+    def close(self, *args, **kwargs):
+        for name, var in self._vars.items():
+            seen[name] = (var.get_var_chunk_cache(), var.chunking(), var.dtype.itemsize)
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(NetCDFStore, "close", close)
+    gr.simulate(gr.presets.paper(), transient=0.0, duration=0.01, store=tmp_path / "s.nc")
+    assert {"time", "theta", "dte", "mesh_force"} <= set(seen)
+    for name, ((size, _, preemption), chunks, itemsize) in seen.items():
+        assert size == 2 * int(np.prod(chunks)) * itemsize < netCDF4.get_chunk_cache()[0], name
+        assert preemption == 1.0
