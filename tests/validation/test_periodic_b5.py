@@ -113,3 +113,15 @@ def test_a_branch_that_stops_inside_the_range_says_so(tmp_path):
     with pytest.warns(BranchStoppedWarning, match=r"stopped at Omega = 0\.(5|6)\d*.*ds_min = 0\.001"):
         stuck = continue_orbits(bounded, 0.5, 0.9, parameter="Omega", options=opts)
     assert not stuck.complete and stuck.ds.attrs["end"] == "ds_min" and stuck.parameter[-1] <= 0.6
+
+
+def test_rerunning_a_finished_branch_changes_nothing(branch, tmp_path):
+    """A checkpointed branch that has left its range is resumed as it is: no point is added past
+    the end, and it is still complete."""
+    opts = ContinuationOptions(dp_max=0.03, shooting=ShootingOptions(settle_periods=300))
+    ck = tmp_path / "b5.nc"
+    first = continue_orbits(ks_of_omega, 0.5, 0.9, parameter="Omega", options=opts, checkpoint=ck)
+    again = continue_orbits(ks_of_omega, 0.5, 0.9, parameter="Omega", options=opts, checkpoint=ck)
+    np.testing.assert_array_equal(again.parameter, first.parameter)
+    assert again.complete and again.ds.attrs["end"] == "p1"
+    np.testing.assert_allclose(first.parameter, branch.parameter, rtol=1e-9)

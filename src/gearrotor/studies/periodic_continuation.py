@@ -411,8 +411,11 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
 
     bar = tqdm(total=opts.max_points, desc=f"continue {parameter}", unit="pt", disable=not progress, leave=False)
     end = "max_points"  # why the branch ends: END_REASONS
+    p = records[-1]["p"]
+    if p < lo - 1e-12 * prob.width or p > hi + 1e-12 * prob.width:  # resumed after it had left the range
+        end = "p1" if (p - p0) * sign > 0 else "p0"
     try:
-        while len(records) < opts.max_points:
+        while end == "max_points" and len(records) < opts.max_points:
             dpm = opts.dp_max
             if abs(tau[-1]) * ds > dpm:
                 ds_eff = dpm / abs(tau[-1])
