@@ -80,6 +80,10 @@ class PeriodMapOperator:
         #: approximation of M is updated with (:func:`secant_update`)
         self.log: list[tuple[np.ndarray, np.ndarray]] = []
 
+    def dense(self) -> np.ndarray:
+        """M itself, column by column: one product per unit vector (n products, each logged)."""
+        return np.column_stack([self.matvec(e) for e in np.eye(self.n)])
+
     def _seg(self, x):
         self.stats.periods += 1
         return self.sh.segment(x, 0)

@@ -678,7 +678,7 @@ def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np
         M0 = end = None
         if start_monodromy:
             op0 = PeriodMapOperator(sh, X, None, opt.fd_step)
-            M0, end = np.column_stack([op0.matvec(e) for e in np.eye(sh.nf)]), op0.end
+            M0, end = op0.dense(), op0.end
         X, end, res, it, _ = newton_krylov(sh, X, opt.tol, opt.max_iter, opt.stall_tol, opt.fd_step, opt.krylov_tol,
                                            opt.krylov_maxiter, Mhat=M0, end=end)  # fmt: skip
         yfull = sh.full(X)

@@ -123,7 +123,8 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
     cmp = compare(sweep, branch)
     # a branch that stopped inside the range, or turned back out of it past its start, does
     # not cover what the sweep covers: its costs compare nothing
-    whole = 1.0 if branch.ds.attrs["end"] == "p1" else math.nan
+    covers = branch.ds.attrs["end"] == "p1"
+    whole = 1.0 if covers else math.nan
     diff = math.nan
     if check:
         z = branch.ds["multiplier_re"].values + 1j * branch.ds["multiplier_im"].values
@@ -140,7 +141,7 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
         "continuation": {"wall_s": cont_wall, "periods": cont_periods, "points": int(branch.ds.sizes["point"]),
                          "folds": len(branch.bifurcations("fold")),
                          "unstable_points": int(np.sum(~branch.stable)),
-                         "complete": branch.ds.attrs["end"] == "p1",
+                         "complete": covers,
                          "end": branch.ds.attrs["end_reason"], "last_rpm": float(branch.parameter[-1] * 30 / math.pi)},
         "ratio_periods": whole * sweep_periods / cont_periods, "ratio_wall": whole * sweep_wall / cont_wall,
         "stability_periods": stab_periods,

@@ -21,7 +21,6 @@ from dataclasses import replace
 from ..dynamics.reduction import Reduction
 from ..model.presets import PAPER_CASES, paper, paper_fe
 from ..simulation import Simulation, SimulationOptions, simulate
-from ..solvers.base import SolverOptions
 
 #: The metrics compared (keys of :meth:`gearrotor.Result.summary`) and their names in the table.
 METRICS = {"dte_rms": "rms", "dte_amp_fm": "a_fm", "dte_amp_fa": "a_fp", "dte_p2p": "p2p"}

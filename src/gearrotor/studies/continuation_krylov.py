@@ -250,13 +250,10 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
         method = "arnoldi"
     residual, done = math.nan, False
     if method == "recycled":
-        if not getattr(prob, "model_exact", False):  # the first point: M itself, column by column
-            cols = [(e, pt.op.matvec(e)) for e in np.eye(pt.op.n)]
-            prob.Mhat = np.column_stack([c[1] for c in cols])
-            prob.Mspec = prob.Mhat.copy()
-            pt.pairs.extend(cols)
+        if not getattr(prob, "model_exact", False):  # no seed: the first point's M itself, column by column
+            seed_model(prob, pt.op.dense())
+            pt.pairs.extend(pt.op.log)
             pt.op.log.clear()
-            prob.model_exact = True
         # the spectral model: updated only with its own products at converged points, not
         # with the tangent's GMRES products there (nearly dependent, each with the noise of a
         # difference, they slowed its iteration: 1430 -> 1091 periods on the benchmark of
@@ -283,8 +280,7 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
 
         start = prob.integrated_periods
         ref = PeriodMapOperator(pt.sh, pt.x, pt.end, so.fd_step, stats=KrylovStats())
-        M = np.column_stack([ref.matvec(e) for e in np.eye(ref.n)])
-        prob.check_mu = floquet_multipliers(M, pt.sh.flow, y, prob.t0, prob.D, pt.sh.free)[0][:k]
+        prob.check_mu = floquet_multipliers(ref.dense(), pt.sh.flow, y, prob.t0, prob.D, pt.sh.free)[0][:k]
         prob.check_periods = getattr(prob, "check_periods", 0.0) + prob.integrated_periods - start
     return mu, triv
 

@@ -99,9 +99,10 @@ class ContinuationOptions:
         ``"recycled"``: Arnoldi from scratch instead at every n-th point (0: never; it is also
         the fallback where the recycled iteration does not converge).
     multiplier_check : bool
-        Newton-Krylov path only: also the from-scratch Arnoldi multipliers (to 1e-10, on
-        their own products, left out of ``integrated_periods``) at every checked point, as
-        ``multiplier_check_re`` / ``multiplier_check_im`` of the branch.
+        Newton-Krylov path only: also the leading multipliers of the dense monodromy (one
+        forward difference per unknown, on their own products, left out of
+        ``integrated_periods``) at every checked point, as ``multiplier_check_re`` /
+        ``multiplier_check_im`` of the branch.
     """
 
     ds: float = 0.05
@@ -410,10 +411,13 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     from tqdm.auto import tqdm
 
     bar = tqdm(total=opts.max_points, desc=f"continue {parameter}", unit="pt", disable=not progress, leave=False)
-    end = "max_points"  # why the branch ends: END_REASONS
-    p = records[-1]["p"]
-    if p < lo - 1e-12 * prob.width or p > hi + 1e-12 * prob.width:  # resumed after it had left the range
-        end = "p1" if (p - p0) * sign > 0 else "p0"
+    def left(p: float) -> str | None:
+        """``"p1"`` / ``"p0"`` where ``p`` lies past the end / the start of the range, else None."""
+        if lo - 1e-12 * prob.width <= p <= hi + 1e-12 * prob.width:
+            return None
+        return "p1" if (p - p0) * sign > 0 else "p0"
+
+    end = left(records[-1]["p"]) or "max_points"  # why the branch ends (END_REASONS); set on resuming one that left
     try:
         while end == "max_points" and len(records) < opts.max_points:
             dpm = opts.dp_max
@@ -456,9 +460,8 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
             ds = min(ds_eff * grow, opts.ds_max)
             ds = max(ds, opts.ds_min)
             _save_checkpoint(checkpoint, records, tau, ds, parameter, prob)
-            p = records[-1]["p"]
-            if p < lo - 1e-12 * prob.width or p > hi + 1e-12 * prob.width:
-                end = "p1" if (p - p0) * sign > 0 else "p0"
+            if left(records[-1]["p"]):
+                end = left(records[-1]["p"])
                 break
     finally:
         bar.close()
@@ -506,7 +509,7 @@ def _mark_end(branch: "Branch", end: str, parameter: str, p0: float, p1: float, 
 
 def _krylov_extras(prob: _Problem, record: dict, checked: bool) -> None:
     """The Newton-Krylov point's multiplier diagnostics: the recycled residual bound and,
-    with ``multiplier_check``, the from-scratch Arnoldi multipliers."""
+    with ``multiplier_check``, the multipliers of the point's dense monodromy."""
     if not prob.krylov or not checked:
         return
     record["mu_residual"] = float(getattr(prob, "multiplier_residual", math.nan))
