@@ -2,13 +2,15 @@
 (gearrotor.analysis.floquet_recycling; docs/analyses.md, "Multipliers at every point").
 
 Each branch is run once by the Newton-Krylov continuation with the recycled multipliers and
-``multiplier_check = True``: at every point the from-scratch Arnoldi multipliers (ARPACK to
-1e-10, on products of their own, not recycled) are computed beside them on the same orbit.
+``multiplier_check = True``: at every point the multipliers of the dense monodromy (one forward
+difference per unknown, on products of their own, not recycled; the from-scratch Arnoldi ones
+before 2026-12-21, which can miss a pair of a clustered spectrum) are computed beside them on
+the same orbit; they are "the check" below.
 Independent answers:
 
 - B5 (docs/validation.md, the Kahraman-Singh backlash oscillator; ``motor`` law, 24 unknowns,
   multipliers of modulus up to 0.99), Omega from 0.5 to 0.9 through both folds: at every point
-  the recycled multipliers equal the from-scratch Arnoldi ones within 1e-5 (:data:`TOL_DOUBLE`:
+  the recycled multipliers equal the check within 1e-5 (:data:`TOL_DOUBLE`:
   the leading pair is double), and at five points
   (on each branch and near the folds) the eigenvalues of the dense monodromy (central
   differences column by column, :func:`~gearrotor.analysis.periodic.find_periodic_orbit` with
@@ -17,9 +19,9 @@ Independent answers:
 - The Meissner pair of tests/validation/test_periodic_ns.py (a linear periodic system whose
   exact monodromy is a product of matrix exponentials; ``speed`` law), the mesh damping ratio
   from 0.07 to 0.03 through a Neimark-Sacker point at xi* = 0.048052: the recycled multipliers
-  equal the exact ones within 1e-6 at three points and the from-scratch Arnoldi ones within
+  equal the exact ones within 1e-6 at three points and the check within
   1e-6 at every point; the stability labels are the same at every point; the bifurcations
-  detected from the recycled multipliers and from the Arnoldi ones are the same list, at
+  detected from the recycled multipliers and from the check are the same list, at
   the same parameter within 1e-6, and the Neimark-Sacker point is at xi* within 1e-5.
 """
 
