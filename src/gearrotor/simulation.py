@@ -141,7 +141,7 @@ class Simulation:
         """Largest abs(eigenvalue) of the linearised healthy system (1/s); sets the default step."""
         if self._rate is None:
             if self.basis is not None:
-                from .dynamics.reduction import reduced_largest_rate
+                from .dynamics.reduced_linear import reduced_largest_rate
 
                 # the reduced linearised system of the healthy one, as the full model's rate below
                 b = self.basis
@@ -170,7 +170,7 @@ class Simulation:
         """State [q, qd] at t = 0: the healthy static equilibrium, zero vibration velocity
         (of a reduced model: [q_r, qd_r], the closest to that, docs/reduction.md)."""
         if self.basis is not None:
-            from .dynamics.reduction import reduced_equilibrium, reduced_initial_state
+            from .dynamics.reduced_linear import reduced_equilibrium, reduced_initial_state
 
             # the reduced equilibrium is that of the healthy system in this basis: cases that
             # change only the bow, the eccentricity or the speed (with the same basis) reuse it

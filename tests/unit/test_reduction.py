@@ -15,7 +15,8 @@ from gearrotor.dynamics.assembly import assemble
 from gearrotor.dynamics.kernel import evaluate_rhs, record, work_arrays
 from gearrotor.dynamics.layout import NF_ALPHA, NF_OMEGA
 from gearrotor.dynamics.linear import static_equilibrium
-from gearrotor.dynamics.reduction import Reduction, reduce, reduced_equilibrium, reduced_params
+from gearrotor.dynamics.reduced_linear import reduced_equilibrium
+from gearrotor.dynamics.reduction import Reduction, reduce, reduced_params
 from gearrotor.errors import ConfigError
 from gearrotor.results.dataset import N_MESH_RECORDED
 
@@ -169,7 +170,7 @@ def test_reduced_equilibrium_is_the_full_one():
 def test_cases_of_a_study_share_the_reduced_equilibrium():
     """The reduced equilibrium is memoised by the healthy system and the basis: a case that
     changes only the bow reuses it, and starts from the state computed from scratch."""
-    from gearrotor.dynamics.reduction import reduced_initial_state
+    from gearrotor.dynamics.reduced_linear import reduced_initial_state
     from gearrotor.simulation import _REDUCED_EQUILIBRIA, Simulation
 
     opts = gr.SimulationOptions(transient=0.0, duration=0.001, reduction=Reduction())

@@ -18,7 +18,8 @@ from gearrotor.dynamics.assembly import assemble
 from gearrotor.dynamics.energy import energy
 from gearrotor.dynamics.kernel import evaluate_rhs
 from gearrotor.dynamics.linear import generalized_forces, linearise, natural_frequencies, static_equilibrium
-from gearrotor.dynamics.reduction import Reduction, boundary_dofs, reduce, reduced_equilibrium, reduced_params
+from gearrotor.dynamics.reduced_linear import reduced_equilibrium
+from gearrotor.dynamics.reduction import Reduction, boundary_dofs, reduce, reduced_params
 from gearrotor.errors import ConfigError
 from gearrotor.model.rolling import elliptic_integrals, hamrock_brewe_stiffness, hertz_point_stiffness, palmgren_stiffness
 
