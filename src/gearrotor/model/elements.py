@@ -1,5 +1,10 @@
 """The parts of a geared rotor system as plain, validated data (SI units).
 
+Shafts, gears, disks, bearings and meshes are here; the drive and its loads
+(:mod:`gearrotor.model.drive`) and the bows and eccentricities
+(:mod:`gearrotor.model.imperfections`) have modules of their own and are importable from here
+too.
+
 Nodes are numbered globally from 1: the nodes of the first shaft first, then those of the
 second shaft, and so on (the paper's numbering: 1-10 pinion shaft, 11-20 gear shaft).
 """
@@ -11,6 +16,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from ..mesh import geometry
+from .drive import DRIVE_LAWS, Drive, Load, rpm  # noqa: F401  (re-exported: parts of a system)
+from .imperfections import BOW_FORMULATIONS, BOW_SHAPES, Bow, Eccentricity  # noqa: F401  (re-exported)
 from .rolling import RollingBearing
 
 if TYPE_CHECKING:  # pragma: no cover - the stiffness models (NumPy) are imported where a mesh uses them
@@ -480,160 +487,3 @@ class Mesh:
             raise ValueError(f"mesh {self.name!r} has the {self.stiffness.name} stiffness model: "
                              "use System.mesh_stiffness(mesh).mean()")  # fmt: skip
         return (contact_ratio - 1.0) * self.k_double + (2.0 - contact_ratio) * self.k_single
-
-
-#: Bow shapes of docs/model.md §3.
-BOW_SHAPES = ("single-bend", "double-bend", "kink", "custom")
-#: Bow formulations of docs/model.md §3.
-BOW_FORMULATIONS = ("balanced", "unbalanced")
-
-
-@dataclass(frozen=True)
-class Bow:
-    """A manufactured bow of one shaft, rotating with it.
-
-    Parameters
-    ----------
-    shaft : str
-        Name of the bent shaft.
-    magnitude : float
-        Largest bow radius abs(rho_i) along the shaft (m), half the total indicator reading.
-    phase : float
-        Angular position psi of the bow in the shaft-fixed frame (rad).
-    shape : str
-        ``"single-bend"`` (half sine between the bearings), ``"double-bend"`` (full sine),
-        ``"kink"`` (one node) or ``"custom"``.
-    node : int or None
-        Global node of a ``"kink"``.
-    values : tuple of float
-        For ``"custom"``: the bow radius at each node of the shaft (m).
-    phases : tuple of float
-        For ``"custom"``: the phase at each node (rad); empty means ``phase`` everywhere.
-    formulation : str
-        ``"balanced"`` (the paper's: the mass centre stays on the bearing axis, e = rho,
-        chi = psi + pi) or ``"unbalanced"`` (the classical bowed rotor: the mass follows the bow).
-    """
-
-    shaft: str
-    magnitude: float
-    phase: float = 0.0
-    shape: str = "single-bend"
-    node: int | None = None
-    values: tuple[float, ...] = ()
-    phases: tuple[float, ...] = ()
-    formulation: str = "balanced"
-
-
-@dataclass(frozen=True)
-class Eccentricity:
-    """A mass eccentricity (unbalance or gear mounting eccentricity) at a node.
-
-    Parameters
-    ----------
-    node : int
-        Global node number.
-    value : float
-        Offset e of the mass centre from the geometric centre (m).
-    phase : float
-        Angular position chi in the shaft-fixed frame (rad).
-    """
-
-    node: int
-    value: float
-    phase: float = 0.0
-
-
-#: Drive laws of docs/model.md §6.
-DRIVE_LAWS = ("torque", "motor", "speed")
-
-
-@dataclass(frozen=True)
-class Drive:
-    """Input and load torques and the drive law (docs/model.md §6).
-
-    Parameters
-    ----------
-    input_node : int
-        Global node carrying the input torque.
-    input_speed : float
-        Nominal speed of the input shaft (rad/s, > 0: counter-clockwise).
-    input_torque : float
-        Input torque T_in (N m), in the input shaft's direction of rotation.
-    output_node : int
-        Global node carrying the load torque.
-    output_torque : float or None
-        Load torque opposing the output shaft's rotation (N m); ``None`` balances the input
-        through the gear ratios.
-    law : str
-        ``"torque"``, ``"motor"`` or ``"speed"``.
-    motor_slope : float
-        For ``"motor"``: c_d in T = T_in - c_d * (speed deviation) (N m s/rad).
-    speed_ramp : float
-        Nominal angular acceleration of the input shaft (rad/s^2): the nominal speed is
-        input_speed + speed_ramp * t (a run-up, or a run-down if negative). With the
-        ``speed`` law the input follows it exactly, with ``motor`` it is tracked through the
-        slope.
-    input_inertia, output_inertia : float
-        Polar inertia of the motor rotor at the input node and of the load (brake, generator)
-        at the output node (kg m^2), added to those nodes: the torsional boundary conditions
-        of a real test rig. 0 (the paper) for none.
-    """
-
-    input_node: int
-    input_speed: float
-    input_torque: float = 0.0
-    output_node: int | None = None
-    output_torque: float | None = None
-    law: str = "torque"
-    motor_slope: float = 0.0
-    speed_ramp: float = 0.0
-    input_inertia: float = 0.0
-    output_inertia: float = 0.0
-
-
-@dataclass(frozen=True)
-class Load:
-    """A further load torque on a shaft of a gear train (a power take-off), besides the drive's output.
-
-    A pinion driving two gears, or a train with a power take-off on an intermediate shaft, has
-    one load per driven branch: the drive's ``output_node`` carries one of them, each
-    :class:`Load` another (docs/model.md §6).
-
-    Parameters
-    ----------
-    node : int
-        Global node carrying the load torque.
-    torque : float or None
-        Load torque opposing the rotation of the node's shaft (N m). ``None`` takes ``share``
-        of the input power.
-    share : float or None
-        With ``torque = None``: the fraction (0, 1] of the input power T_in abs(omega_in) that this
-        load takes, T = share T_in abs(omega_in / omega_node). The drive's output then balances
-        the rest (when its ``output_torque`` is ``None``).
-    inertia : float
-        Polar inertia of the driven machine at the node (kg m^2).
-    name : str
-        A label.
-    """
-
-    node: int
-    torque: float | None = None
-    share: float | None = None
-    inertia: float = 0.0
-    name: str = ""
-
-
-def rpm(value: float) -> float:
-    """Convert a speed in rev/min to rad/s.
-
-    Parameters
-    ----------
-    value : float
-        Speed (rev/min).
-
-    Returns
-    -------
-    float
-        The same speed (rad/s): ``value * 2 pi / 60``.
-    """
-    return value * 2.0 * math.pi / 60.0

@@ -1,7 +1,7 @@
 """Run-up and run-down: the input speed ramped under the ``speed`` drive law, and the waterfall.
 
 :func:`run_up` holds the input at a nominal speed that changes linearly with time
-(:attr:`~gearrotor.model.elements.Drive.speed_ramp`): it starts below ``start`` so that the
+(:attr:`~gearrotor.model.drive.Drive.speed_ramp`): it starts below ``start`` so that the
 discarded transient ends exactly when the record reaches ``start``, and the record ends at
 ``stop`` (a run-down if ``stop < start``). The :class:`RunUp` result holds the DTE against
 time and speed; :meth:`RunUp.waterfall` cuts it into successive windows (Hann) and gives their
