@@ -12,14 +12,11 @@ import math
 import tomllib
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 from ..errors import ConfigError
 from ..model import elements as el
-from ..model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Load, Material, Mesh, Shaft
-from ..mesh.faults import FAULT_TYPES, BrokenTooth, Crack, Spall, ToothFault
+from ..model.elements import Bearing, Bow, Disk, Drive, Eccentricity, Gear, Load, Material, Shaft
 from ..model.checks import HANDS
-from ..mesh.stiffness import ISO6336, ISO_WAVES, STIFFNESS_MODELS, Fourier, PotentialEnergy, Table
 from ..model.sensors import (ACCELERATION_UNITS, SENSOR_TYPES, TE_UNITS, Encoder, HousingAccelerometer,
                              Instrumentation, Probe, Tachometer, TransmissionErrorEncoder)  # fmt: skip
 from ..model.rolling import DESIGNATIONS, RollingBearing
@@ -29,97 +26,11 @@ from ..options import SimulationOptions
 from ..solvers.base import SOLVERS, SolverOptions, step_grid
 from ..units import describe as _expected
 from ..units import to_si
-
-_REQUIRED = object()
-
-
-class _Table:
-    """A TOML table being read: every key must be taken once; what is left is unknown."""
-
-    def __init__(self, data: Any, path: str):
-        if not isinstance(data, dict):
-            raise ConfigError(path or "file", f"expected a table, got {type(data).__name__} {data!r}")
-        self.data = dict(data)
-        self.path = path
-        self.known: list[str] = []  # every key asked for, in order, for the unknown-key message
-
-    def field(self, key: str) -> str:
-        return f"{self.path}.{key}" if self.path else key
-
-    def raw(self, key: str, default: Any = _REQUIRED, expected: str = "a value") -> Any:
-        if key not in self.known:
-            self.known.append(key)
-        if key not in self.data:
-            if default is _REQUIRED:
-                raise ConfigError(self.field(key), f"is missing: expected {expected}")
-            return default
-        value = self.data.pop(key)
-        if value is None:  # TOML has no null; a dict from Python may: never let it stand for "absent"
-            raise ConfigError(self.field(key), f"expected {expected}, got None")
-        return value
-
-    def quantity(self, key: str, dimension: str, default: Any = _REQUIRED) -> float:
-        v = self.raw(key, default, _expected(dimension))
-        return v if v is None else to_si(v, dimension, self.field(key))
-
-    def auto(self, key: str, dimension: str) -> float | None:
-        """A quantity that may be the string "auto" (the default), giving None."""
-        v = self.raw(key, "auto")
-        if isinstance(v, str) and v.strip() == "auto":
-            return None
-        try:
-            return to_si(v, dimension, self.field(key))
-        except ConfigError:
-            raise ConfigError(self.field(key), f'expected "auto" or {_expected(dimension)}, got {v!r}') from None
-
-    def quantities(self, key: str, dimension: str, n: int, default: Any = _REQUIRED) -> tuple[float, ...]:
-        v = self.raw(key, default, f"{_expected(dimension)}, or a list of {n} (one per segment)")
-        if isinstance(v, list):
-            if len(v) != n:
-                raise ConfigError(self.field(key), f"expected {n} values (one per segment), got {len(v)}")
-            return tuple(to_si(x, dimension, f"{self.field(key)}[{i}]") for i, x in enumerate(v))
-        return (to_si(v, dimension, self.field(key)),) * n
-
-    def integer(self, key: str, default: Any = _REQUIRED) -> int | None:
-        v = self.raw(key, default, "an integer")
-        if v is None:
-            return None
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise ConfigError(self.field(key), f"expected an integer, got {v!r}")
-        return v
-
-    def string(self, key: str, default: Any = _REQUIRED, choices: tuple[str, ...] | None = None) -> str:
-        v = self.raw(key, default, "a string" if choices is None else f"one of {list(choices)}")
-        if not isinstance(v, str):
-            what = "a string" if choices is None else f"a string, one of {list(choices)}"
-            raise ConfigError(self.field(key), f"expected {what}, got {v!r}")
-        if choices is not None and v not in choices:
-            raise ConfigError(self.field(key), f"unknown value {v!r}; expected one of {list(choices)}")
-        return v
-
-    def boolean(self, key: str, default: Any = _REQUIRED) -> bool:
-        v = self.raw(key, default, "true or false")
-        if not isinstance(v, bool):
-            raise ConfigError(self.field(key), f"expected true or false, got {v!r}")
-        return v
-
-    def array(self, key: str) -> list:
-        v = self.raw(key, [])
-        if not isinstance(v, list):
-            raise ConfigError(self.field(key), f"expected an array of tables ([[{key}]]), got {type(v).__name__}")
-        return v
-
-    def finish(self) -> None:
-        if self.data:
-            keys = ", ".join(sorted(self.data))
-            where = f"in [{self.path}]" if self.path else "at the top level"
-            raise ConfigError(
-                self.field(sorted(self.data)[0]),
-                f"unknown key(s) {keys} {where}; expected keys: {', '.join(self.known)}",
-            )
+from .mesh_tables import read_mesh
+from .table import REQUIRED, TomlTable
 
 
-def _shaft(t: _Table) -> Shaft:
+def _shaft(t: TomlTable) -> Shaft:
     name = t.string("name")
     t.known += ["nodes", "length", "segment_lengths"]
     if "segment_lengths" in t.data:
@@ -150,7 +61,7 @@ def _shaft(t: _Table) -> Shaft:
     d = t.quantities("outer_diameter", "length", ns)
     di = t.quantities("inner_diameter", "length", ns, 0.0)
     lam = t.quantity("damping_coefficient", "dimensionless", 0.025)
-    mat = _material(_Table(t.raw("material", {}), t.field("material")))
+    mat = _material(TomlTable(t.raw("material", {}), t.field("material")))
     model = t.string("model", "chain", el.SHAFT_MODELS)
     theory = t.string("beam_theory", "timoshenko", el.BEAM_THEORIES)
     fe_damping = t.string("fe_damping", "stiffness", el.FE_DAMPING)
@@ -161,7 +72,7 @@ def _shaft(t: _Table) -> Shaft:
                  shear_coefficient=kappa, torsion_mass=torsion_mass)  # fmt: skip
 
 
-def _material(m: _Table) -> Material:
+def _material(m: TomlTable) -> Material:
     mat = Material(
         youngs_modulus=m.quantity("youngs_modulus", "pressure", 2.06e11),
         shear_modulus=m.quantity("shear_modulus", "pressure", 7.92e10),
@@ -171,7 +82,7 @@ def _material(m: _Table) -> Material:
     return mat
 
 
-def _shear_coefficient(t: _Table) -> str | float:
+def _shear_coefficient(t: TomlTable) -> str | float:
     """``shear_coefficient``: "hutchinson" (default), "cowper" or a number kappa > 0."""
     v = t.raw("shear_coefficient", "hutchinson")
     if isinstance(v, str):
@@ -185,7 +96,7 @@ def _shear_coefficient(t: _Table) -> str | float:
     return k
 
 
-def _gear(t: _Table) -> Gear:
+def _gear(t: TomlTable) -> Gear:
     name, node, teeth = t.string("name"), t.integer("node"), t.integer("teeth")
     t.known += ["module", "pitch_radius", "base_radius"]
     given = [k for k in ("module", "pitch_radius", "base_radius") if k in t.data]
@@ -198,7 +109,7 @@ def _gear(t: _Table) -> Gear:
     radius = None if module is not None else t.quantity(given[0], "length")
     material = None
     if "material" in t.data:
-        material = _material(_Table(t.raw("material"), t.field("material")))
+        material = _material(TomlTable(t.raw("material"), t.field("material")))
     else:
         t.known.append("material")
     g = Gear(
@@ -221,7 +132,7 @@ def _gear(t: _Table) -> Gear:
     return g
 
 
-def _disk(t: _Table) -> Disk:
+def _disk(t: TomlTable) -> Disk:
     d = Disk(node=t.integer("node"), mass=t.quantity("mass", "mass"), polar_inertia=t.quantity("polar_inertia", "inertia"),
              name=t.string("name", ""), diametral_inertia=t.quantity("diametral_inertia", "inertia", None))  # fmt: skip
     t.finish()
@@ -232,7 +143,7 @@ def _disk(t: _Table) -> Disk:
 BEARING_TYPES = ("linear", "ball", "roller")
 
 
-def _bearing(t: _Table) -> Bearing:
+def _bearing(t: TomlTable) -> Bearing:
     node = t.integer("node")
     kind = t.string("type", "linear", BEARING_TYPES)
     name = t.string("name", "")
@@ -247,7 +158,7 @@ def _bearing(t: _Table) -> Bearing:
     return b
 
 
-def _rolling(t: _Table, kind: str) -> RollingBearing:
+def _rolling(t: TomlTable, kind: str) -> RollingBearing:
     """The geometry of a ball or roller bearing: a ``designation`` of :data:`DESIGNATIONS`
     (nominal) with any key given replacing its value, or the explicit keys."""
     designation = t.string("designation", "")
@@ -281,140 +192,7 @@ def _rolling(t: _Table, kind: str) -> RollingBearing:
     return RollingBearing(kind=kind, **given)
 
 
-#: The [[mesh]] keys of each stiffness model (``stiffness = ...``).
-STIFFNESS_KEYS: dict[str, tuple[str, ...]] = {
-    "rectangular": ("k_single", "k_double"),
-    "fourier": ("stiffness_mean", "stiffness_cos", "stiffness_sin"),
-    "table": ("stiffness_table_s", "stiffness_table_k"),
-    "iso6336": ("iso_wave", "iso_smoothing", "iso_blank_factor", "iso_rack_dedendum", "profile_shift_a",
-                "profile_shift_b"),
-    "potential-energy": ("bore_diameter_a", "bore_diameter_b", "poisson_ratio", "plane_strain", "profile_shift_a",
-                         "profile_shift_b"),
-}  # fmt: skip
-
-
-def _quantity_list(t: _Table, key: str, dimension: str, default: Any = _REQUIRED) -> tuple[float, ...]:
-    v = t.raw(key, default, f"a list of values, each {_expected(dimension)}")
-    if not isinstance(v, list):
-        raise ConfigError(t.field(key), f"expected a list of values, each {_expected(dimension)}, got {v!r}")
-    return tuple(to_si(x, dimension, f"{t.field(key)}[{i}]") for i, x in enumerate(v))
-
-
-def _stiffness(t: _Table):
-    """The stiffness model of a [[mesh]]: (k_single, k_double, model); model None for rectangular."""
-    kind = t.string("stiffness", "rectangular", choices=STIFFNESS_MODELS)
-    own = STIFFNESS_KEYS[kind]
-    for other, keys in STIFFNESS_KEYS.items():
-        for key in keys:
-            if key in t.data and key not in own:
-                raise ConfigError(
-                    t.field(key),
-                    f"is a key of stiffness = {other!r}, but this mesh has stiffness = {kind!r}"
-                    + (" (the default)" if kind == "rectangular" else "") + f", whose keys are: {', '.join(own)}",
-                )
-    if kind == "rectangular":
-        return t.quantity("k_single", "stiffness"), t.quantity("k_double", "stiffness"), None
-    if kind == "fourier":
-        model = Fourier(mean=t.quantity("stiffness_mean", "stiffness"),
-                        cos=_quantity_list(t, "stiffness_cos", "stiffness", []),
-                        sin=_quantity_list(t, "stiffness_sin", "stiffness", []))  # fmt: skip
-    elif kind == "table":
-        model = Table(s=_quantity_list(t, "stiffness_table_s", "dimensionless"),
-                      k=_quantity_list(t, "stiffness_table_k", "stiffness"))  # fmt: skip
-    elif kind == "iso6336":
-        model = ISO6336(
-            wave=t.string("iso_wave", "rectangular", choices=ISO_WAVES),
-            smoothing=t.quantity("iso_smoothing", "dimensionless", 0.1),
-            blank_factor=t.quantity("iso_blank_factor", "dimensionless", 1.0),
-            rack_dedendum=t.quantity("iso_rack_dedendum", "dimensionless", 1.25),
-            profile_shift_a=t.quantity("profile_shift_a", "dimensionless", 0.0),
-            profile_shift_b=t.quantity("profile_shift_b", "dimensionless", 0.0),
-        )
-    else:
-        model = PotentialEnergy(
-            bore_diameter_a=t.auto("bore_diameter_a", "length"),
-            bore_diameter_b=t.auto("bore_diameter_b", "length"),
-            poisson_ratio=t.quantity("poisson_ratio", "dimensionless", 0.3),
-            plane_strain=t.boolean("plane_strain", True),
-            profile_shift_a=t.quantity("profile_shift_a", "dimensionless", 0.0),
-            profile_shift_b=t.quantity("profile_shift_b", "dimensionless", 0.0),
-        )
-    return None, None, model
-
-
-def _mesh(t: _Table, k: int) -> Mesh:
-    eps_v = t.auto("contact_ratio", "dimensionless")
-    k_single, k_double, model = _stiffness(t)
-    m = Mesh(
-        gear_a=t.string("gear_a"),
-        gear_b=t.string("gear_b"),
-        k_single=k_single,
-        k_double=k_double,
-        damping_ratio=t.quantity("damping_ratio", "dimensionless", 0.07),
-        backlash=t.quantity("backlash", "length"),
-        kinematics=t.string("kinematics", "involute", choices=el.KINEMATICS),
-        contact_ratio=eps_v,
-        gamma0=t.quantity("gamma0", "angle", 0.0),
-        mesh_phase=t.quantity("mesh_phase", "dimensionless", 0.0),
-        static_te=_static_te(t),
-        static_te_table=_static_te_table(t),
-        name=t.string("name", f"mesh{k + 1}"),
-        stiffness=model,
-        faults=tuple(_fault(_Table(f, f"{t.field('fault')}[{i}]")) for i, f in enumerate(t.array("fault"))),
-        pitch_error_a=_quantity_list(t, "pitch_error_a", "length", []),
-        pitch_error_b=_quantity_list(t, "pitch_error_b", "length", []),
-        runout_a=t.quantity("runout_a", "length", 0.0),
-        runout_phase_a=t.quantity("runout_phase_a", "angle", 0.0),
-        runout_b=t.quantity("runout_b", "length", 0.0),
-        runout_phase_b=t.quantity("runout_phase_b", "angle", 0.0),
-        slices=t.integer("slices", 32),
-    )
-    t.finish()
-    return m
-
-
-def _fault(t: _Table) -> ToothFault:
-    """A ``[[mesh.fault]]`` table: gear, tooth, type and the type's keys (docs/model.md §5)."""
-    kind = t.string("type", choices=FAULT_TYPES)
-    gear = t.string("gear")
-    tooth = t.integer("tooth")
-    if kind == "crack":
-        f = Crack(gear, tooth, depth=t.quantity("depth", "length"), angle=t.quantity("angle", "angle", math.pi / 4),
-                  width_fraction=t.quantity("width_fraction", "dimensionless", 1.0))  # fmt: skip
-    elif kind == "spall":
-        f = Spall(gear, tooth, start=t.quantity("start", "dimensionless"), end=t.quantity("end", "dimensionless"),
-                  width_fraction=t.quantity("width_fraction", "dimensionless"),
-                  depth=t.quantity("depth", "length", 0.0))  # fmt: skip
-    else:
-        f = BrokenTooth(gear, tooth)
-    t.finish()
-    return f
-
-
-def _static_te_table(t: _Table) -> tuple[tuple[float, float], ...]:
-    s_pts = t.raw("static_te_table_s", [])
-    e_pts = t.raw("static_te_table", [])
-    if not isinstance(s_pts, list) or not isinstance(e_pts, list) or len(s_pts) != len(e_pts):
-        raise ConfigError(t.field("static_te_table"), "expected two lists of equal length: mesh positions "
-                          "static_te_table_s in [0, 1) and static TE values static_te_table (m)")  # fmt: skip
-    s_v = [to_si(v, "dimensionless", f"{t.field('static_te_table_s')}[{i}]") for i, v in enumerate(s_pts)]
-    e_v = [to_si(v, "length", f"{t.field('static_te_table')}[{i}]") for i, v in enumerate(e_pts)]
-    return tuple(zip(s_v, e_v))
-
-
-def _static_te(t: _Table) -> tuple[tuple[float, float], ...]:
-    amps = t.raw("static_te_amplitudes", [])
-    phases = t.raw("static_te_phases", [])
-    if not isinstance(amps, list) or not isinstance(phases, list):
-        raise ConfigError(t.field("static_te_amplitudes"), "expected lists: one amplitude (m) and one phase (rad) per mesh order")
-    if phases and len(phases) != len(amps):
-        raise ConfigError(t.field("static_te_phases"), f"expected one phase per amplitude ({len(amps)}), got {len(phases)}")
-    a = [to_si(v, "length", f"{t.field('static_te_amplitudes')}[{i}]") for i, v in enumerate(amps)]
-    ph = [to_si(v, "angle", f"{t.field('static_te_phases')}[{i}]") for i, v in enumerate(phases)] or [0.0] * len(a)
-    return tuple(zip(a, ph))
-
-
-def _bow(t: _Table) -> Bow:
+def _bow(t: TomlTable) -> Bow:
     shape = t.string("shape", "single-bend", choices=el.BOW_SHAPES)
     values = t.raw("values", [])
     phases = t.raw("phases", [])
@@ -423,7 +201,7 @@ def _bow(t: _Table) -> Bow:
             raise ConfigError(t.field(key), f"expected a list of {what}, one per node of the shaft, got {v!r}")
     b = Bow(
         shaft=t.string("shaft"),
-        magnitude=t.quantity("magnitude", "length", 0.0 if shape == "custom" else _REQUIRED),
+        magnitude=t.quantity("magnitude", "length", 0.0 if shape == "custom" else REQUIRED),
         phase=t.quantity("phase", "angle", 0.0),
         shape=shape,
         node=t.integer("node", None),
@@ -435,13 +213,13 @@ def _bow(t: _Table) -> Bow:
     return b
 
 
-def _eccentricity(t: _Table) -> Eccentricity:
+def _eccentricity(t: TomlTable) -> Eccentricity:
     e = Eccentricity(node=t.integer("node"), value=t.quantity("value", "length"), phase=t.quantity("phase", "angle", 0.0))
     t.finish()
     return e
 
 
-def _drive(t: _Table) -> Drive:
+def _drive(t: TomlTable) -> Drive:
     d = Drive(
         law=t.string("law", "torque", choices=el.DRIVE_LAWS),
         input_node=t.integer("input_node"),
@@ -458,7 +236,7 @@ def _drive(t: _Table) -> Drive:
     return d
 
 
-def _load(t: _Table) -> Load:
+def _load(t: TomlTable) -> Load:
     """``[[load]]``: a further load torque (a power take-off) at ``node``: ``torque`` (N m) or
     ``share`` (a fraction of the input power)."""
     ld = Load(
@@ -472,7 +250,7 @@ def _load(t: _Table) -> Load:
     return ld
 
 
-def _reduction(t: _Table) -> Reduction | None:
+def _reduction(t: TomlTable) -> Reduction | None:
     """``reduction = "none" | "auto" | {cutoff = "5 kHz", harmonics = 6, boundary = "nonlinear"}``
     (docs/reduction.md)."""
     v = t.raw("reduction", "none", "'none', 'auto' or a table {cutoff, harmonics, boundary}")
@@ -481,7 +259,7 @@ def _reduction(t: _Table) -> Reduction | None:
         if v not in ("none", "auto"):
             raise ConfigError(field, f"unknown value {v!r}; expected 'none', 'auto' or a table {{cutoff, boundary}}")
         return None if v == "none" else Reduction()
-    r = _Table(v, field)
+    r = TomlTable(v, field)
     cutoff = r.raw("cutoff", "auto", "a frequency, 'auto' or 'inf'")
     if cutoff in ("auto", "inf"):
         cutoff = None if cutoff == "auto" else math.inf
@@ -496,7 +274,7 @@ def _reduction(t: _Table) -> Reduction | None:
         raise ConfigError(f"{t.path}.{e.field}" if t.path else e.field, e.message) from None
 
 
-def _simulation(t: _Table) -> SimulationOptions:
+def _simulation(t: TomlTable) -> SimulationOptions:
     solver = SolverOptions(
         method=t.string("solver", "rk4", choices=SOLVERS),
         dt=t.auto("dt", "time"),
@@ -518,7 +296,7 @@ def _simulation(t: _Table) -> SimulationOptions:
     return opt
 
 
-def _sensor(t: _Table, system: System):
+def _sensor(t: TomlTable, system: System):
     """One ``[[sensor]]`` table (docs/diagnostics.md, "Sensors")."""
     kind = t.string("type", choices=tuple(SENSOR_TYPES))
     name = t.string("name")
@@ -532,8 +310,8 @@ def _sensor(t: _Table, system: System):
         s = HousingAccelerometer(name, t.integer("bearing"), t.quantity("angle", "angle", 0.0),
                                  mass=t.quantity("mass", "mass", None), stiffness=t.quantity("stiffness", "stiffness", None),
                                  damping=t.quantity("damping", "damping", None),
-                                 numerator=_quantity_list(t, "numerator", "dimensionless", []),
-                                 denominator=_quantity_list(t, "denominator", "dimensionless", []),
+                                 numerator=t.quantity_list("numerator", "dimensionless", []),
+                                 denominator=t.quantity_list("denominator", "dimensionless", []),
                                  unit=t.string("unit", "m/s^2", choices=ACCELERATION_UNITS), **noise())  # fmt: skip
     elif kind == "tachometer":
         s = Tachometer(name, t.integer("node"), t.integer("pulses_per_revolution", 1),
@@ -565,7 +343,7 @@ def _sensor(t: _Table, system: System):
     return s
 
 
-def _instrumentation(sensors: tuple, t: _Table) -> Instrumentation | None:
+def _instrumentation(sensors: tuple, t: TomlTable) -> Instrumentation | None:
     """The ``[acquisition]`` table with the sensors; None if there is neither."""
     rate = t.auto("rate", "frequency")
     seed = t.integer("seed", 0)
@@ -589,26 +367,26 @@ def from_dict(data: dict) -> tuple[System, SimulationOptions]:
     (System, SimulationOptions)
         The validated system and its simulation options.
     """
-    top = _Table(data, "")
+    top = TomlTable(data, "")
     name = top.string("name", "")
     gravity = top.quantity("gravity", "acceleration", 9.81)
-    shafts = tuple(_shaft(_Table(s, f"shaft[{i}]")) for i, s in enumerate(top.array("shaft")))
-    gears = tuple(_gear(_Table(s, f"gear[{i}]")) for i, s in enumerate(top.array("gear")))
-    disks = tuple(_disk(_Table(s, f"disk[{i}]")) for i, s in enumerate(top.array("disk")))
-    bearings = tuple(_bearing(_Table(s, f"bearing[{i}]")) for i, s in enumerate(top.array("bearing")))
-    meshes = tuple(_mesh(_Table(s, f"mesh[{i}]"), i) for i, s in enumerate(top.array("mesh")))
-    bows = tuple(_bow(_Table(s, f"bow[{i}]")) for i, s in enumerate(top.array("bow")))
-    eccs = tuple(_eccentricity(_Table(s, f"eccentricity[{i}]")) for i, s in enumerate(top.array("eccentricity")))
-    drive = _drive(_Table(top.raw("drive", expected="a [drive] table"), "drive"))
-    extra_loads = tuple(_load(_Table(s, f"load[{i}]")) for i, s in enumerate(top.array("load")))
-    options = _simulation(_Table(top.raw("simulation", {}), "simulation"))
+    shafts = tuple(_shaft(TomlTable(s, f"shaft[{i}]")) for i, s in enumerate(top.array("shaft")))
+    gears = tuple(_gear(TomlTable(s, f"gear[{i}]")) for i, s in enumerate(top.array("gear")))
+    disks = tuple(_disk(TomlTable(s, f"disk[{i}]")) for i, s in enumerate(top.array("disk")))
+    bearings = tuple(_bearing(TomlTable(s, f"bearing[{i}]")) for i, s in enumerate(top.array("bearing")))
+    meshes = tuple(read_mesh(TomlTable(s, f"mesh[{i}]"), i) for i, s in enumerate(top.array("mesh")))
+    bows = tuple(_bow(TomlTable(s, f"bow[{i}]")) for i, s in enumerate(top.array("bow")))
+    eccs = tuple(_eccentricity(TomlTable(s, f"eccentricity[{i}]")) for i, s in enumerate(top.array("eccentricity")))
+    drive = _drive(TomlTable(top.raw("drive", expected="a [drive] table"), "drive"))
+    extra_loads = tuple(_load(TomlTable(s, f"load[{i}]")) for i, s in enumerate(top.array("load")))
+    options = _simulation(TomlTable(top.raw("simulation", {}), "simulation"))
     sensor_tables = top.array("sensor")
-    acquisition = _Table(top.raw("acquisition", {}), "acquisition")
+    acquisition = TomlTable(top.raw("acquisition", {}), "acquisition")
     top.finish()
     system = System(shafts, gears, bearings, meshes, drive, disks=disks, bows=bows, eccentricities=eccs,
                     gravity=gravity, name=name, loads=extra_loads)  # fmt: skip
     system.validate()
-    sensors = tuple(_sensor(_Table(s, f"sensor[{i}]"), system) for i, s in enumerate(sensor_tables))
+    sensors = tuple(_sensor(TomlTable(s, f"sensor[{i}]"), system) for i, s in enumerate(sensor_tables))
     inst = _instrumentation(sensors, acquisition)
     if inst is not None:
         options = replace(options, instrumentation=inst)
