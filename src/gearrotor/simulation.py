@@ -210,6 +210,10 @@ class Simulation:
         stats = np.zeros(3, dtype=np.int64)
         h = [dt or opt.sample_dt / 4]
         kernel_s = [0.0]  # wall time inside the compiled integrator
+        # the contact changes located to this gap (m): 1e-15 of the largest backlash (or of 10 µm),
+        # near the round-off of delta, so that the finite differences of a period map (a step of
+        # 1e-6 of the state's scale) see the event's motion and not the location's tolerance
+        contact_tol = 1e-15 * max([abs(m.backlash) for m in self.system.meshes] + [1e-5])
 
         n_rec = opt.n_samples
         n_tr = int(round(opt.transient / opt.sample_dt))
@@ -235,7 +239,8 @@ class Simulation:
             t_kernel = _time.perf_counter()
             if method == "rk4":
                 status = rk4_samples(t_start, y, dt, nsub, nper, count, P, W, f, mo, *bufs, record_on, opt.with_velocity,
-                                     limit, locate, stats)  # fmt: skip
+                                     limit, locate, stats, opt.solver.locate_contacts,
+                                     contact_tol)  # fmt: skip
             else:
                 status, h[0] = dopri5_samples(
                     t_start, y, h[0], opt.solver.rtol, opt.solver.atol, opt.sample_dt, count, P, W, f, mo, *bufs,

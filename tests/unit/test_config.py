@@ -188,8 +188,9 @@ def test_round_trip_mesh_and_drive_variants():
         SimulationOptions(transient=0.05, duration=0.1, sample_dt=5e-6, solver=SolverOptions(dt=1.25e-6)),
         SimulationOptions(transient=0.0, duration=0.02, sample_dt=1e-5, solver=SolverOptions(dt=1e-5 / 3)),
         SimulationOptions(solver=SolverOptions("dopri5", rtol=1e-8, atol=1e-13), with_velocity=True),
+        SimulationOptions(solver=SolverOptions(locate_contacts=True)),
     ],
-    ids=["defaults", "dt", "dt-third", "dopri5"],
+    ids=["defaults", "dt", "dt-third", "dopri5", "located-contacts"],
 )
 def test_round_trip_simulation_options(options):
     text = round_trip(gr.presets.paper(), options)
@@ -462,6 +463,7 @@ def test_wrong_unit(path, value, expected):
         ("shaft[0].name", 3, "expected a string"),
         ("mesh[0].kinematics", 1, "expected a string, one of ['involute', 'paper', 'linear']"),
         ("simulation.with_velocity", "yes", "expected true or false"),
+        ("simulation.locate_contacts", "yes", "expected true or false"),
         ("shaft[0].material", 7.0, "expected a table"),
         ("drive", "torque", "expected a table"),
         ("shaft[0].outer_diameter", [0.02, 0.02], "expected 9 values (one per segment)"),

@@ -46,7 +46,8 @@ def ks_damped(Omega: float = 0.8, forcing: float = 1.0, torque: float = 1.0):
 
 
 def _orbit(s):
-    return find_periodic_orbit(s, flow=FlowMap(s), options=ShootingOptions(settle_periods=300, jacobian="dense"))
+    return find_periodic_orbit(s, flow=FlowMap(s, locate_contacts=False),
+                               options=ShootingOptions(settle_periods=300, jacobian="dense"))  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -122,7 +123,7 @@ def test_the_saltation_option_of_the_shooting_and_the_continuation():
     with pytest.raises(ConfigError, match="periodic.saltation"):
         ShootingOptions(saltation="yes")
     s = damped_pair()
-    plain = find_periodic_orbit(s, options=ShootingOptions(settle_periods=200, jacobian="dense"))
+    plain = find_periodic_orbit(s, options=ShootingOptions(settle_periods=200, jacobian="dense", locate_contacts=False))
     mu_s, _, crossings = saltation_multipliers(plain)
     assert len(crossings) == 2
     shoot = ShootingOptions(settle_periods=0, jacobian="dense", saltation=True)

@@ -35,6 +35,13 @@ so it resolves them, and the jumps, to its tolerance. Three orbits that lose con
    41 %, ``torque`` law): the phase's trivial multiplier, exactly 1 for the flow, is 1 + 3.8e-4
    from the plain differences and 1 + 1.4e-5 with the saltation matrices.
 
+The periodic solvers locate the contact changes by default (``FlowMap(...,
+locate_contacts=True)``, :mod:`gearrotor.solvers.rk4`): their plain differences are then the
+derivative of a continuous map that carries the jumps itself. The last tests check that map
+against a sharper DOP853 reference (rtol 1e-11, central differences over 1e-4): within 7.9e-5
+for B5 and 1.5e-6 for the damped pair at the default step, and the paper preset's phase
+multiplier 1 within 4e-8.
+
 (B5 with a damped mesh does not tell them apart: for a single degree of freedom the saltation
 matrices of the entry into and the exit from a contact phase with a damper leave the
 multipliers unchanged.) About 30 s.
@@ -79,11 +86,14 @@ def reference_multipliers(orbit, h: float = 1e-6) -> np.ndarray:
     return np.linalg.eigvals(M)
 
 
-def orbits(s, factors, settle):
-    base = FlowMap(s)
+def orbits(s, factors, settle, located: bool = False):
+    """The orbits of ``s`` at the default RK4 step and at ``factors`` times the steps, on the
+    stepped-over map (the subject of this module's first tests) or the located one."""
+    base = FlowMap(s, locate_contacts=located)
     out = {1: find_periodic_orbit(s, flow=base, options=replace(DENSE, settle_periods=settle))}
     for f in factors:
-        out[f] = find_periodic_orbit(s, y0=out[1].y0, flow=FlowMap(s, steps=f * base.steps), options=DENSE)
+        out[f] = find_periodic_orbit(s, y0=out[1].y0, flow=FlowMap(s, steps=f * base.steps, locate_contacts=located),
+                                     options=DENSE)  # fmt: skip
     return base.steps, out
 
 
@@ -170,10 +180,78 @@ def test_paper_preset_phase_multiplier_is_one_with_the_saltation():
     from gearrotor.model.elements import rpm
 
     s = system_at(rpm(20000.0)).validate()
-    orbit = find_periodic_orbit(s, options=ShootingOptions(settle_periods=400, jacobian="dense"))
+    orbit = find_periodic_orbit(s, options=ShootingOptions(settle_periods=400, jacobian="dense", locate_contacts=False))
     assert 0.3 < orbit.summary()["separated_fraction"] < 0.5
     mu, trivial, crossings = saltation_multipliers(orbit)
     assert len(crossings) == 2 and trivial.size == 2 and orbit.trivial.size == 2
     assert abs(orbit.trivial[0] - 1.0) > 1e-4
     assert abs(trivial[0] - 1.0) < 5e-5
     np.testing.assert_allclose(mu[:4], orbit.multipliers[:4], rtol=0, atol=1e-3)
+
+
+# ---------------------------------------------------------------------- the located map
+def sharp_reference_multipliers(orbit) -> np.ndarray:
+    """As :func:`reference_multipliers`, sharper: DOP853 at rtol 1e-11 and central differences
+    over 1e-4 of the scale (the differences' noise rtol / h 1e-7 instead of 1e-4). At rtol
+    1e-10 over 1e-6 the reference's own multipliers moved by up to 1.4e-3 between orbits 1e-8
+    apart (its step control changes with the state): enough for the stepped-over map's
+    1e-2 above, too coarse for the located map's. These agree within 1e-7 with rtol 1e-12
+    and with a step of 1e-5."""
+    from scipy.integrate import solve_ivp
+
+    flow, y0, scale = orbit.flow, orbit.y0, orbit.scale
+    asm = flow.assembly
+    P = asm.params()
+    free = np.array([i for i in range(2 * flow.n) if i not in flow.held])
+
+    def period_map(y):
+        r = solve_ivp(lambda t, z: evaluate_rhs(asm, t, z, P), (orbit.t0, orbit.t0 + flow.period), y,
+                      method="DOP853", rtol=1e-11, atol=1e-13 * scale)  # fmt: skip
+        assert r.success
+        return r.y[:, -1]
+
+    h = 1e-4
+    M = np.empty((free.size, free.size))
+    for c, k in enumerate(free):
+        e = np.zeros(y0.size)
+        e[k] = h * scale[k]
+        M[:, c] = ((period_map(y0 + e) - period_map(y0 - e)) / (2 * h) / scale)[free]
+    return np.linalg.eigvals(M)
+
+
+@pytest.mark.parametrize("case", ["b5", "damped pair"])
+def test_located_contacts_give_the_reference_multipliers_at_the_default_step(case):
+    """With the contact changes located in the period integrations (``FlowMap(...,
+    locate_contacts=True)``, the periodic solvers' default) the plain finite differences are
+    the derivative of a continuous map that carries the damper's jumps itself. At the default
+    step (128 per period) every multiplier above 0.02 in modulus is within 7.9e-5 of the sharp
+    DOP853 reference for B5 (the stepped-over map: its mesh pair 1.1e-2 off, and 7.9e-4 at
+    16 times the steps) and within 1.5e-6 for the damped pair (stepped over 8.5e-2, with the
+    saltation matrices 2.5e-2); at 4 times the steps the located multipliers move by less than
+    1e-6. The test asks 2e-4 and 1e-5."""
+    system, settle, bound = (ks_system(ks_speed(0.80)), 300, 2e-4) if case == "b5" else (damped_pair(), 200, 1e-5)
+    steps, o = orbits(system, (), settle=settle, located=True)
+    assert steps == 128 and o[1].flow.contacts
+    assert 0.4 < o[1].summary()["separated_fraction"] < 0.7
+    ref = sharp_reference_multipliers(o[1])
+    err = worst(o[1].multipliers, ref[np.abs(ref) > 0.02])
+    assert err <= bound, err
+
+
+def test_located_contacts_keep_the_paper_preset_phase_multiplier_at_one():
+    """The paper preset of the periodic benchmark at 20 000 rpm (as above): on the located map
+    the phase's trivial multiplier is 1 - 4e-8 (stepped over 1 + 3.8e-4, with the saltation
+    matrices 1 + 1.5e-5) and the four leading multipliers are within 4.5e-5 of the
+    saltation-corrected ones (the test asks 1e-6 and 1e-4)."""
+    from gearrotor.benchmarks.periodic import system_at
+    from gearrotor.model.elements import rpm
+
+    s = system_at(rpm(20000.0)).validate()
+    located = find_periodic_orbit(s, options=ShootingOptions(settle_periods=400, jacobian="dense"))
+    stepped = find_periodic_orbit(s, options=ShootingOptions(settle_periods=400, jacobian="dense",
+                                                             locate_contacts=False))  # fmt: skip
+    assert located.flow.contacts and not stepped.flow.contacts
+    assert 0.3 < located.summary()["separated_fraction"] < 0.5
+    mu, trivial, _ = saltation_multipliers(stepped)
+    assert located.trivial.size == 2 and abs(located.trivial[0] - 1.0) < 1e-6
+    np.testing.assert_allclose(located.multipliers[:4], mu[:4], rtol=0, atol=1e-4)

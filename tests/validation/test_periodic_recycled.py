@@ -74,7 +74,15 @@ def _options(**kw) -> ContinuationOptions:
 
 @pytest.fixture(scope="module")
 def b5():
-    opts = _options(dp_max=0.03, shooting=ShootingOptions(settle_periods=300, jacobian="krylov"))
+    # on the stepped-over map (contact changes not located): its multipliers are those of that
+    # discrete map (1e-2 from the flow's, tests/validation/test_periodic_contact.py), but it is
+    # nearly piecewise linear, so that the forward differences of the recycled method and of
+    # the check agree to 1e-5; the located map is curved as the flow is on the unstable middle
+    # branch (the forward differences' error there is 7e-7 of a product at the step 1e-6,
+    # linear in the step), and its multipliers of modulus up to 2.3 differ by up to 3e-5
+    # between forward and central differences, the recycled ones inside that spread
+    opts = _options(dp_max=0.03, shooting=ShootingOptions(settle_periods=300, jacobian="krylov",
+                                                          locate_contacts=False))  # fmt: skip
     return continue_orbits(lambda O: ks_system(ks_speed(O)), 0.5, 0.9, parameter="Omega", options=opts), opts
 
 
@@ -111,7 +119,8 @@ def test_b5_recycled_multipliers_equal_dense_eigenvalues(b5):
     steps = int(branch.ds.attrs["steps_per_period"])
     for i in (0, k_up - 1, (k_up + k_down) // 2, k_down + 1, len(p) - 1):
         s = ks_system(ks_speed(float(p[i])))
-        dense = find_periodic_orbit(s, y0=branch.ds["y0"].values[i], flow=FlowMap(s, steps=steps),
+        dense = find_periodic_orbit(s, y0=branch.ds["y0"].values[i],
+                                    flow=FlowMap(s, steps=steps, locate_contacts=False),
                                     options=ShootingOptions(settle_periods=0, jacobian="dense"))  # fmt: skip
         assert _matched(ours[i], dense.multipliers) <= TOL_DOUBLE, (i, p[i])
         assert _matched(dense.multipliers[: len(ours[i]) - 1], ours[i]) <= TOL_DOUBLE, (i, p[i])

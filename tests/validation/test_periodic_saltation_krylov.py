@@ -40,7 +40,7 @@ def _worst(ours: np.ndarray, ref: np.ndarray) -> float:
 @pytest.fixture(scope="module")
 def orbits():
     s = damped_pair()
-    plain = find_periodic_orbit(s, options=ShootingOptions(settle_periods=200, jacobian="dense"))
+    plain = find_periodic_orbit(s, options=ShootingOptions(settle_periods=200, jacobian="dense", locate_contacts=False))
     kw = dict(settle_periods=0, jacobian="krylov", krylov_multipliers=K)
     corrected = find_periodic_orbit(s, y0=plain.y0, flow=plain.flow, options=ShootingOptions(saltation=True, **kw))
     uncorrected = find_periodic_orbit(s, y0=plain.y0, flow=plain.flow, options=ShootingOptions(**kw))

@@ -129,10 +129,15 @@ class FlowMap:
         The mesh whose period sets that sampling.
     locate_switches : bool
         Locate the stiffness switches (as the time-domain default).
+    locate_contacts : bool
+        Locate the contact changes too (:class:`~gearrotor.solvers.base.SolverOptions`): the
+        map is then continuous in the state (:attr:`ShootingOptions.locate_contacts`). False
+        for the stepped-over map that the saltation correction expects.
     """
 
     def __init__(self, system: "System", period: float | None = None, steps: int | None = None,
-                 samples_per_period: int = 64, mesh: int = 0, locate_switches: bool = True):  # fmt: skip
+                 samples_per_period: int = 64, mesh: int = 0, locate_switches: bool = True,
+                 locate_contacts: bool = True):  # fmt: skip
         from ..simulation import Simulation
         from ..studies.continuation import mesh_period
         from ..options import SimulationOptions
@@ -142,6 +147,7 @@ class FlowMap:
         self.period = float(period) if period is not None else forcing_period(system)
         self.mesh = mesh
         self.locate = locate_switches
+        self.contacts = bool(locate_contacts)
         if steps is None:
             tm = mesh_period(system, mesh) if system.meshes else self.period
             ref = Simulation(system, SimulationOptions(transient=0.0, duration=tm, sample_dt=tm / samples_per_period,
@@ -168,7 +174,8 @@ class FlowMap:
         if key not in self._sims:
             dur = steps * self.dt
             opts = SimulationOptions(transient=0.0, duration=dur, sample_dt=self.dt / per_step if per_step else dur,
-                                     solver=SolverOptions(dt=self.dt, locate_switches=self.locate),
+                                     solver=SolverOptions(dt=self.dt, locate_switches=self.locate,
+                                                          locate_contacts=self.contacts),
                                      with_velocity=per_step > 0)  # fmt: skip
             sim = Simulation(self.system, opts)
             if self._sims:
@@ -295,6 +302,15 @@ class ShootingOptions:
         Newton-Krylov path of :func:`find_periodic_orbit` the corrected monodromy is only
         applied (:class:`~gearrotor.analysis.saltation.SaltationOperator`, one period
         integration per product) and its ``krylov_multipliers`` largest found by Arnoldi.
+    locate_contacts : bool or None
+        Locate the mesh's contact changes in the period integrations
+        (:class:`~gearrotor.solvers.base.SolverOptions`, :mod:`gearrotor.solvers.rk4`): the
+        period map is then continuous in the state and its differences carry the damper's
+        force jump (the saltation) themselves. Stepped over, the jumps make the map
+        discontinuous where a contact change crosses a stage time of a step, and Newton's
+        iterations and the continuation stall there (docs/analyses.md, "Limits"). ``None``
+        (default): located, unless ``saltation`` (which corrects the differences of the
+        stepped-over map instead; both together are refused).
     stall_tol : float
         Also converged where the residual stops decreasing below this (-): the floor left by
         the kinks of the discrete map (contact changes stepped over) or by the slow drift of
@@ -317,10 +333,16 @@ class ShootingOptions:
     krylov_maxiter: int = 80
     krylov_multipliers: int = 8
     saltation: bool = False
+    locate_contacts: bool | None = None
 
     def __post_init__(self):
         if not isinstance(self.saltation, bool):
             raise ConfigError("periodic.saltation", f"expected true or false, got {self.saltation!r}")
+        if self.locate_contacts is not None and not isinstance(self.locate_contacts, bool):
+            raise ConfigError("periodic.locate_contacts", f"expected true, false or None, got {self.locate_contacts!r}")
+        if self.locate_contacts and self.saltation:
+            raise ConfigError("periodic.locate_contacts", "the located contact changes already carry the damper's "
+                              "jump that saltation adds to the stepped-over map: set one of them to false")  # fmt: skip
         if self.jacobian not in ("auto", "dense", "krylov"):
             raise ConfigError("periodic.jacobian", f"expected 'auto', 'dense' or 'krylov', got {self.jacobian!r}")
         if not (math.isfinite(self.krylov_tol) and 0 < self.krylov_tol < 1):
@@ -336,6 +358,12 @@ class ShootingOptions:
             v = getattr(self, key)
             if not (math.isfinite(v) and v > 0):
                 raise ConfigError(f"periodic.{key}", f"expected a positive number, got {v!r}")
+
+    @property
+    def contacts(self) -> bool:
+        """Whether the period integrations locate the contact changes (``locate_contacts``
+        resolved)."""
+        return (not self.saltation) if self.locate_contacts is None else self.locate_contacts
 
 
 @dataclass
@@ -656,7 +684,12 @@ def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np
     PeriodicOrbit
     """
     opt = options or ShootingOptions()
-    flow = flow or FlowMap(system, period, samples_per_period=opt.samples_per_period, mesh=opt.mesh)
+    flow = flow or FlowMap(system, period, samples_per_period=opt.samples_per_period, mesh=opt.mesh,
+                           locate_contacts=opt.contacts)  # fmt: skip
+    if opt.saltation:
+        from .saltation import check_stepped_over
+
+        check_stepped_over(flow)
     y = flow.initial_state() if y0 is None else np.array(y0, dtype=float)
     if y0 is None and opt.settle_periods:
         y = flow(y, t0, flow.steps * opt.settle_periods)
@@ -796,7 +829,7 @@ def period_doubled_orbit(orbit: PeriodicOrbit, *, amplitude: float = 0.05, settl
     if settle_periods:
         y = flow(y, orbit.t0, flow.steps * 2 * (settle_periods // 2 + settle_periods % 2))
     flow2 = FlowMap(flow.system, 2 * flow.period, steps=2 * flow.steps, mesh=flow.mesh,
-                    locate_switches=flow.locate)  # fmt: skip
+                    locate_switches=flow.locate, locate_contacts=flow.contacts)  # fmt: skip
     out = find_periodic_orbit(flow.system, y0=y, t0=orbit.t0, flow=flow2, scale=orbit.scale,
                               options=replace(opt, settle_periods=0))  # fmt: skip
     half = flow(out.y0, out.t0)

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ConfigError
 from .periodic import FlowMap, PeriodicOrbit, floquet_multipliers
 
 
@@ -78,6 +79,15 @@ def _hermite(y0, y1, f0, f1, dt, th):
     return h00 * y0 + h10 * dt * f0 + h01 * y1 + h11 * dt * f1
 
 
+def check_stepped_over(flow: FlowMap) -> None:
+    """Refuse a flow that locates the contact changes (its differences carry the saltation
+    already: corrected again, the damper's jumps would count twice)."""
+    if flow.contacts:
+        raise ConfigError("periodic.saltation", "the saltation corrects the map that steps over the contact "
+                          "changes, but this one locates them (its differences carry the jumps already): build "
+                          "it with FlowMap(..., locate_contacts=False), or leave saltation off")  # fmt: skip
+
+
 def contact_crossings(flow: FlowMap, y0: np.ndarray, t0: float = 0.0) -> list[ContactCrossing]:
     """The contact changes of every mesh over one period, located and with their saltation matrices.
 
@@ -95,6 +105,7 @@ def contact_crossings(flow: FlowMap, y0: np.ndarray, t0: float = 0.0) -> list[Co
     list of ContactCrossing
         In time order (module docstring).
     """
+    check_stepped_over(flow)
     from scipy.optimize import brentq
 
     from ..dynamics.kernel import evaluate_rhs

@@ -80,7 +80,9 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
     check : bool
         Also the multipliers of the dense monodromy at every point (not counted in the cost;
         ``multiplier_check``): the result's ``multiplier_max_diff`` is the largest distance
-        from one of the leading ``krylov_multipliers - 1`` to the nearest of those.
+        from one of the leading ``krylov_multipliers`` to the nearest of those, over those
+        whose modulus exceeds the smallest of the check's by 1e-4 (a tie at the edge of the
+        set may rank outside it).
 
     A branch that does not reach the end of the range (stopped inside it,
     :attr:`~gearrotor.studies.Branch.complete` false, or turned back out past its start) gets
@@ -132,8 +134,13 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
         diff = 0.0
         for a, b in zip(z, zc):
             a, b = a[np.isfinite(a)], b[np.isfinite(b)]
+            # ours inside the check's set: a multiplier whose modulus ties with the check's
+            # smallest kept one (within 1e-4) may rank just outside it (at 20 860 rpm, 60 N m,
+            # the fourth pair -0.8853 +- 0.4110i, modulus 0.97606, against -0.1400 +- 0.9660i,
+            # 0.97609: both are eigenvalues of the dense monodromy)
+            a = a[np.abs(a) > np.min(np.abs(b)) + 1e-4] if b.size else a
             if a.size and b.size:
-                diff = max(diff, max(float(np.min(np.abs(b - m))) for m in a[: max(a.size - 1, 1)]))
+                diff = max(diff, max(float(np.min(np.abs(b - m))) for m in a))
     return {
         "torque_Nm": torque, "rpm": [lo, hi], "speeds": n,
         "sweep": {"wall_s": sweep_wall, "periods": float(sweep_periods),

@@ -281,6 +281,7 @@ def _simulation(t: TomlTable) -> SimulationOptions:
         rtol=t.quantity("rtol", "dimensionless", 1e-7),
         atol=t.quantity("atol", "dimensionless", 1e-12),
         locate_switches=t.boolean("locate_switches", True),
+        locate_contacts=t.boolean("locate_contacts", False),
     )
     opt = SimulationOptions(
         transient=t.quantity("transient", "time", 0.2),

@@ -281,6 +281,7 @@ def dumps(system: System, options: SimulationOptions | None = None, header: str 
           _line("dt", "auto" if so.dt is None else so.dt, 's, rk4 step; "auto" follows from the model'),
           _line("rtol", so.rtol, "dopri5 relative tolerance"), _line("atol", so.atol, "dopri5 absolute tolerance"),
           _line("locate_switches", so.locate_switches, "end steps at the mesh-stiffness jumps (keeps RK4's order)"),
+          _line("locate_contacts", so.locate_contacts, "rk4: end steps at the mesh's contact changes too"),
           _line("with_velocity", options.with_velocity, "also record the velocities")]  # fmt: skip
     red = options.reduction
     if red is not None:

@@ -20,7 +20,7 @@ import scipy.sparse as sp
 from .._memo import Memo
 from ..errors import ConfigError
 from ..fe.shaft import bow_dofs
-from ..mesh.kinematics import MF_HEL, MODE_AUTO
+from ..mesh.kinematics import CONTACT_AUTO, MF_HEL, MODE_AUTO
 from ..model.bow import node_offsets
 from ..model.system import System
 from .forces import ForceRows, axial_bearings, force_rows, helical_dofs
@@ -173,6 +173,7 @@ class Assembly:
             mee=c(minv[cols][:, cols].toarray()) if cols.size else np.zeros((0, 0)),
             rows=ForceRows(*(c(a) for a in self.rows)),
             mesh_mode=np.full(self.mesh_i.shape[0], MODE_AUTO, dtype=np.int64),
+            contact_mode=np.full(self.mesh_i.shape[0], CONTACT_AUTO, dtype=np.int64),
             sv=np.zeros((nd, 4)), cap=np.zeros((2 * ecc.size, 2 * ecc.size + 1)),
             mass_kind=np.zeros((0,) * (1 if self.par_i[PI_MASS] == MASS_NODAL else 2), dtype=np.int8),
             red_kind=np.zeros(0, dtype=np.int8), red_Tt=np.zeros((0, 0)), red_q=np.zeros(0),

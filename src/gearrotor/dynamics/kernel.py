@@ -61,9 +61,10 @@ from numba import njit
 from .forces import ForceRows
 
 from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
-from ..mesh.kinematics import MODE_AUTO, N_MO, mode_ahead, next_switch
+from ..mesh.kinematics import (CONTACT_AUTO, CONTACT_BACK, CONTACT_DRIVE, MO_B, MO_DTE, MODE_AUTO, N_MO, mesh_eval,
+                               mode_ahead, next_switch)  # fmt: skip
 from .layout import (_BOW, _C, _CE, _PHID, _S, _SE, BZ_C, BZ_DOF, BZ_K, N_WORK, NF_ALPHA, NF_CCHI, NF_E, NF_M,
-                     NF_OMEGA, NF_SCHI, PF_G, RBI_BRG)
+                     NF_OMEGA, NF_SCHI, PF_G, PI_STATIC, RBI_BRG)
 from .local import mesh_forces, rolling_bearing_forces, turn
 from .mass import accelerations
 from .reduced_kernel import ReducedKernel, boundary_forces, reduced_rhs
@@ -81,7 +82,9 @@ class KernelData(NamedTuple):
     the inverse of the constrained M0 in CSR (``mp, mc, mv``) and, for the eccentric nodes
     ``ecc``, the block ``mee`` of M0^-1 at their DOF; the force elements
     and global parameters ``rows`` (:class:`~gearrotor.dynamics.forces.ForceRows`); and the
-    mutable per-mesh stiffness modes ``mesh_mode`` and scratch arrays ``sv``, ``cap``.
+    mutable per-mesh stiffness modes ``mesh_mode`` and contact modes ``contact_mode`` (both
+    held by an integrator that locates the switches, else automatic) and scratch arrays
+    ``sv``, ``cap``.
     ``mass_kind`` is an empty array whose number of dimensions selects the mass solver at
     compile time (1: per node in closed form, 2: general), so that each compiled version of
     the kernel holds only its own solver.
@@ -129,6 +132,7 @@ class KernelData(NamedTuple):
     mee: np.ndarray
     rows: ForceRows
     mesh_mode: np.ndarray
+    contact_mode: np.ndarray
     sv: np.ndarray
     cap: np.ndarray
     mass_kind: np.ndarray
@@ -450,6 +454,61 @@ def release_stiffness(P):
     """Let the mesh position decide the stiffness again."""
     for m in range(P.rows.mesh_i.shape[0]):
         P.mesh_mode[m] = MODE_AUTO
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def contact_gaps(t, y, P, mo, g):
+    """delta - b and delta + b of every mesh at the state ``y`` into ``g`` (n_meshes, 2), m: the
+    drive flank is in contact where the first is positive, the back flank where the second is
+    negative (docs/model.md §5). ``mo`` receives the meshes' outputs there."""
+    nd = y.shape[0] // 2
+    dof = P.red_dof if P.red_kind.ndim == 2 else P.dof  # the mesh nodes are boundary nodes of a reduced model
+    rows = P.rows
+    static_mode = rows.par_i[PI_STATIC]
+    for m in range(rows.mesh_i.shape[0]):
+        mesh_eval(rows.mesh_f[m], rows.mesh_i[m], t, y[:nd], y[nd:], P.node_f, dof, static_mode, P.mesh_mode[m],
+                  CONTACT_AUTO, mo[m], rows.mesh_rev[m])  # fmt: skip
+        g[m, 0] = mo[m, MO_DTE] - mo[m, MO_B]
+        g[m, 1] = mo[m, MO_DTE] + mo[m, MO_B]
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def hold_contacts(P, g):
+    """Hold each mesh's flanks in contact at those of the gaps ``g`` (:func:`contact_gaps`)."""
+    for m in range(g.shape[0]):
+        P.contact_mode[m] = (CONTACT_DRIVE if g[m, 0] > 0.0 else 0) | (CONTACT_BACK if g[m, 1] < 0.0 else 0)
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def release_contacts(P):
+    """Let delta and b decide the flanks in contact again."""
+    for m in range(P.contact_mode.shape[0]):
+        P.contact_mode[m] = CONTACT_AUTO
+
+
+@njit(cache=True, inline="always", error_model="numpy", nogil=True)
+def contact_event(P, gs, ge, tol):
+    """The earliest contact change over a step whose gaps go from ``gs`` to ``ge``: 2 m + f
+    for flank f (0 drive, 1 back) of mesh m, by the linear estimate of its time; -1 if no held
+    flank's gap has crossed zero by more than ``tol`` (m)."""
+    best = -1
+    first = 2.0
+    for m in range(gs.shape[0]):
+        held = P.contact_mode[m]
+        for fl in range(2):
+            e = ge[m, fl]
+            on = (held & (1 << fl)) != 0  # CONTACT_DRIVE = 1, CONTACT_BACK = 2
+            if fl == 0:
+                crossed = e < -tol if on else e > tol
+            else:
+                crossed = e > tol if on else e < -tol
+            if crossed:
+                s = gs[m, fl]
+                fr = s / (s - e) if s != e else 0.0
+                if fr < first:
+                    first = fr
+                    best = 2 * m + fl
+    return best
 
 
 @njit(cache=True, inline="always", error_model="numpy", nogil=True)

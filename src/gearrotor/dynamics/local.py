@@ -69,10 +69,11 @@ def mesh_forces(t, q, qd, P, f, mo, dof):
     row: a reduced model's rows hold them as reduced indices, :func:`gearrotor.dynamics.reduction.reduced_mesh_rows`)."""
     rows = P.rows
     mesh_f, mesh_i, mesh_rev = rows.mesh_f, rows.mesh_i, rows.mesh_rev
-    mesh_mode, node_f = P.mesh_mode, P.node_f
+    mesh_mode, contact_mode, node_f = P.mesh_mode, P.contact_mode, P.node_f
     static_mode = rows.par_i[PI_STATIC]
     for k in range(mesh_i.shape[0]):
-        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f, dof, static_mode, mesh_mode[k], mo[k], mesh_rev[k])
+        mesh_eval(mesh_f[k], mesh_i[k], t, q, qd, node_f, dof, static_mode, mesh_mode[k], contact_mode[k], mo[k],
+                  mesh_rev[k])  # fmt: skip
         apply_mesh_force(mesh_f[k], mesh_i[k], mo[k], f, dof)
 
 

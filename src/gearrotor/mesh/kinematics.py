@@ -24,7 +24,7 @@ from .layout import (  # noqa: F401  (re-exported: the names of this module)
     MF_HEL, MF_XA, MF_XB, MF_YA, MF_YB,
     MI_KIN, MI_NODE_A, MI_NODE_B, N_MI,
     MI_PA, MI_PB, MI_ZA, MI_ZB,
-    MODE_AUTO, MODE_DOUBLE, MODE_SINGLE,
+    CONTACT_AUTO, CONTACT_BACK, CONTACT_DRIVE, MODE_AUTO, MODE_DOUBLE, MODE_SINGLE,
     MO_ALPHA, MO_B, MO_CONTACT, MO_DTE, MO_DTED, MO_F, MO_FB, MO_K, MO_L, MO_NBX, MO_NBY, MO_NX, MO_NY, MO_S, MO_TE,
     N_MO,
 )  # fmt: skip
@@ -125,7 +125,7 @@ def apply_mesh_force(mf, mi, out, f, dof):
 # inlined copies took most of the compilation of each version (docs/performance.md, "Compile
 # time"); no reference counting (``_nrt=False``: it allocates nothing).
 @njit(cache=True, error_model="numpy", nogil=True, _nrt=False)
-def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out, rev):
+def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, cmode, out, rev):
     """Evaluate one mesh; write the quantities ``MO_*`` into ``out``.
 
     Parameters
@@ -146,6 +146,10 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out, rev):
     mode : int
         ``MODE_AUTO`` (stiffness from the mesh position), or ``MODE_SINGLE`` / ``MODE_DOUBLE``
         imposed by an integrator that has located the switch and steps up to it.
+    cmode : int
+        ``CONTACT_AUTO`` (the flanks in contact from delta and b), or the flags
+        ``CONTACT_DRIVE | CONTACT_BACK`` of the flanks held in contact by an integrator that
+        locates the contact changes and steps up to them (:mod:`gearrotor.solvers.rk4`).
     out : 1-D array
         Output row of length ``N_MO``.
     rev : 1-D array
@@ -297,14 +301,23 @@ def mesh_eval(mf, mi, t, q, qd, node_f, dof, static_mode, mode, out, rev):
         cm = rev[n_rv + jr] + frr * (rev[n_rv + jr1] - rev[n_rv + jr])
 
     fb = 0.0
-    if static_mode == 1 or delta > b:
+    if static_mode == 1:
+        drive = True
+        back = False
+    elif cmode < 0:
+        drive = delta > b
+        back = delta < -b  # with drive: a tight mesh (b < 0), both flanks in contact
+    else:
+        drive = (cmode & CONTACT_DRIVE) != 0
+        back = (cmode & CONTACT_BACK) != 0
+    if drive:
         F = km * (delta - b) + cm * (deltad - bd)
         contact = 1.0
         nx = ndx
         ny = ndy
-        if static_mode != 1 and delta < -b:  # a tight mesh (b < 0): the back flank is in contact too
+        if back:  # a tight mesh (b < 0): the back flank is in contact too
             fb = km * (delta + b) + cm * (deltad + bd)
-    elif delta < -b:
+    elif back:
         F = km * (delta + b) + cm * (deltad + bd)
         contact = -1.0
         nx = ncx

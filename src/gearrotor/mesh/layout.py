@@ -48,6 +48,10 @@ N_MI = 7
 # stiffness modes (mesh_eval's ``mode``): decided by the mesh position, or imposed
 MODE_AUTO, MODE_SINGLE, MODE_DOUBLE = -1, 0, 1
 
+# contact modes (mesh_eval's ``cmode``): decided by delta and b, or the flanks in contact held
+# by an integrator that locates the contact changes (bit flags: drive flank, back flank)
+CONTACT_AUTO, CONTACT_DRIVE, CONTACT_BACK = -1, 1, 2
+
 # outputs of mesh_eval: MO_F along (MO_NX, MO_NY) is the force of the flank in contact (the
 # drive flank where both are, in a tight mesh with a dynamic half backlash b < 0); MO_FB along
 # (MO_NBX, MO_NBY) the back flank's where both are in contact, else 0 (docs/model.md §5)

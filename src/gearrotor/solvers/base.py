@@ -31,6 +31,12 @@ class SolverOptions:
     locate_switches : bool
         End steps at the mesh-stiffness switches instead of stepping over them (keeps RK4's
         order across the jumps; see :mod:`gearrotor.solvers.rk4`).
+    locate_contacts : bool
+        ``rk4`` only: also end steps at the contact changes of the meshes (drive flank,
+        separated, back flank), located in the step by regula falsi, so that the mesh damper's
+        force jump falls between steps: the discrete flow is then continuous in the initial
+        state (the periodic-orbit solvers' default, :class:`~gearrotor.analysis.ShootingOptions`);
+        off by default in the time domain, whose validated results step over them.
     """
 
     method: str = "rk4"
@@ -38,6 +44,7 @@ class SolverOptions:
     rtol: float = 1e-7
     atol: float = 1e-12
     locate_switches: bool = True
+    locate_contacts: bool = False
 
     def __post_init__(self):
         if self.method not in SOLVERS:
@@ -48,6 +55,12 @@ class SolverOptions:
             v = getattr(self, key)
             if not (math.isfinite(v) and v > 0):
                 raise ConfigError(f"simulation.{key}", f"must be a positive number, got {v!r}")
+        for key in ("locate_switches", "locate_contacts"):
+            if not isinstance(getattr(self, key), bool):
+                raise ConfigError(f"simulation.{key}", f"expected true or false, got {getattr(self, key)!r}")
+        if self.locate_contacts and self.method != "rk4":
+            raise ConfigError("simulation.locate_contacts", f"the contact changes are located by the rk4 solver only, "
+                              f"not by {self.method!r}: set solver = 'rk4' or locate_contacts = false")  # fmt: skip
 
 
 #: Steps per period of the fastest mode (RK4: omega dt = 2 pi / N), with the stiffness

@@ -111,7 +111,8 @@ def tangent(prob, pt: KrylovPoint, ref: np.ndarray, previous: np.ndarray, opts) 
 
 
 def correct(prob, u: np.ndarray, tau: np.ndarray, ds: float, ref: np.ndarray, opts, stats: KrylovStats):
-    """Corrector from u + ds tau; returns (u, KrylovPoint, iterations) or None.
+    """Corrector from u + ds tau; returns (u, KrylovPoint, iterations, Newton-Krylov steps
+    among them) or None.
 
     Each iteration first tries the quasi-Newton step of the recycled model (the bordered
     system with Mhat and the last dR/dp, solved densely, no product), kept if it halves the
@@ -146,6 +147,7 @@ def correct(prob, u: np.ndarray, tau: np.ndarray, ds: float, ref: np.ndarray, op
     rows = [tau] + ([row] if row is not None else [])
     nf = u.size - 1
     c = unfolding_column(prob.shooting(prob.p(v[-1])), prob.shooting(prob.p(v[-1])).full(v[:-1]))
+    costly = 0  # Newton-Krylov steps (the quasi-Newton ones need no product)
     for its in range(1, 2 * opts.corrector_iter + 1):
         # a quasi-Newton step on the recycled model (no product), Broyden-updated
         dv = lu_solve(lu_factor(model_matrix(prob, c, prob.dRdp, rows)), -b)[: u.size]
@@ -154,6 +156,7 @@ def correct(prob, u: np.ndarray, tau: np.ndarray, ds: float, ref: np.ndarray, op
             broyden(prob, dv, bn[:nf] - b[:nf])
             v, b, end, merit = v + dv, bn, en, mn
         else:  # a Newton-Krylov step (GMRES preconditioned by the model)
+            costly += 1
             try:
                 pt = KrylovPoint(prob, v, end, stats)
                 prob.dRdp = pt.dRdp
@@ -178,7 +181,7 @@ def correct(prob, u: np.ndarray, tau: np.ndarray, ds: float, ref: np.ndarray, op
             except (SimulationError, ConfigError):
                 return None
             prob.dRdp = pt.dRdp
-            return v, pt, its
+            return v, pt, its, costly
     return None
 
 

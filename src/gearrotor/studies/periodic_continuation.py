@@ -9,10 +9,18 @@ u_k (chord), refreshed at the iterate where the line search fails or every ``cor
 iterations. The tangent at a new point is the null vector of [M - I, dR/dp; phase row, 0]
 (SVD), oriented along the previous one. The arclength weighs the state's unknowns by
 1/sqrt(their number): a unit step is a change of the RMS scaled state by 1 or of the
-parameter by the whole range. Step control: the step halves when the corrector fails, grows
-by 1.5 after a convergence in at most 4 iterations (1.2 in 5 or 6) and shrinks by 0.7 after
-more, between ``ds_min`` and ``ds_max``; it is also cut so that no step changes the parameter
-by more than ``dp_max`` of the range.
+parameter by the whole range. Step control: the step halves when the corrector fails; a
+converged point whose tangent has turned by more than ``max_turn`` from the last one's is
+refused and the step halved (a predictor that crossed onto another branch, or over a pair of
+folds, converges with the tangent turned: Allgower & Georg's steplength adaptation by the
+angle, *Introduction to Numerical Continuation Methods*, 1990, §6.1). After an accepted
+point the step grows by 1.5 after a convergence in at most 4 costly iterations (1.2 in 5 or
+6) and shrinks by 0.7 after more; the costly ones are the Newton steps, and on the
+Newton-Krylov path those with the period map's products (the recycled model's quasi-Newton
+steps need none, and where only they run the step is not cut for them). The growth is also
+held to half ``max_turn`` over the tangent's last turn, so that the next point turns by about
+half the limit; the step lies between ``ds_min`` and ``ds_max`` and is cut so that no step
+changes the parameter by more than ``dp_max`` of the range.
 
 Every point carries its Floquet multipliers and stability. Between two points:
 
@@ -98,6 +106,12 @@ class ContinuationOptions:
     multiplier_restart_every : int
         ``"recycled"``: Arnoldi from scratch instead at every n-th point (0: never; it is also
         the fallback where the recycled iteration does not converge).
+    max_turn : float
+        Largest turn of the tangent over one step (rad): a converged point whose tangent is
+        turned further from the last one's is refused and the step halved (the predictor may
+        have crossed onto another branch or over a pair of folds); the next step aims at half
+        of it (module docstring). 0.6 rad (34 degrees; Allgower & Georg's steplength
+        adaptation uses 30).
     multiplier_check : bool
         Newton-Krylov path only: also the leading multipliers of the dense monodromy (one
         forward difference per unknown, on their own products, left out of
@@ -121,6 +135,7 @@ class ContinuationOptions:
     recycle_guard: int = 2
     multiplier_restart_every: int = 0
     multiplier_check: bool = False
+    max_turn: float = 0.6
 
     def __post_init__(self):
         if self.multipliers not in ("recycled", "arnoldi"):
@@ -136,6 +151,8 @@ class ContinuationOptions:
         v = self.stability_every
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise ConfigError("continuation.stability_every", f"expected an integer >= 1, got {v!r}")
+        if not (isinstance(self.max_turn, (int, float)) and 0 < self.max_turn <= math.pi):
+            raise ConfigError("continuation.max_turn", f"expected an angle in (0, pi] rad, got {self.max_turn!r}")
         for key in ("ds", "ds_min", "ds_max", "dp_max", "tol", "fd_param"):
             v = getattr(self, key)
             if not (math.isfinite(v) and v > 0):
@@ -262,7 +279,7 @@ class _Problem:
                 self._steps_dropped += self._flows.pop(next(iter(self._flows))).integrated_steps
             sys = self.system_of(p)
             self._flows[p] = FlowMap(sys, self.periods * forcing_period(sys), steps=self.steps,
-                                     mesh=self.shoot_opts.mesh)  # fmt: skip
+                                     mesh=self.shoot_opts.mesh, locate_contacts=self.shoot_opts.contacts)  # fmt: skip
         return self._flows[p]
 
     def shooting(self, p: float) -> _Shooting:
@@ -344,7 +361,8 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     # steps per period: the finer of the two ends, held along the branch
     steps = 0
     for p in (p0, p1):
-        f = FlowMap(system_of(p), samples_per_period=opts.shooting.samples_per_period, mesh=opts.shooting.mesh)
+        f = FlowMap(system_of(p), samples_per_period=opts.shooting.samples_per_period, mesh=opts.shooting.mesh,
+                    locate_contacts=opts.shooting.contacts)  # fmt: skip
         steps = max(steps, f.steps)
     if isinstance(periods, bool) or not isinstance(periods, int) or periods < 1:
         raise ConfigError("continuation.periods", f"expected an integer >= 1, got {periods!r}")
@@ -355,7 +373,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
         # the recycled ones, from the monodromy at the start of the orbit's Newton iteration
         orbit = find_periodic_orbit(sys0, y0=y0, options=opts.shooting, multipliers=False,
                                     flow=FlowMap(sys0, periods * forcing_period(sys0), steps=steps,
-                                                 mesh=opts.shooting.mesh),
+                                                 mesh=opts.shooting.mesh, locate_contacts=opts.shooting.contacts),
                                     start_monodromy=opts.multipliers == "recycled")  # fmt: skip
     if resume is not None:
         orbit = _orbit_from(resume, system_of, steps, opts, periods)
@@ -418,6 +436,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
         return "p1" if (p - p0) * sign > 0 else "p0"
 
     end = left(records[-1]["p"]) or "max_points"  # why the branch ends (END_REASONS); set on resuming one that left
+    refused = 0  # steps refused for the tangent's turn
     try:
         while end == "max_points" and len(records) < opts.max_points:
             dpm = opts.dp_max
@@ -434,9 +453,29 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
                     break
                 continue
             if prob.krylov:
-                u_new, pt, its = new
+                u_new, pt, its, costly = new
                 try:
                     tau_new = nk.tangent(prob, pt, ref, tau, opts)
+                except (SimulationError, ConfigError):
+                    ds = ds_eff / 2
+                    if ds < opts.ds_min:
+                        end = "ds_min"
+                        break
+                    continue
+            else:
+                u_new, J_new, blocks_new, its = new
+                costly = its
+                row, _ = prob.phase(u_new, ref)
+                tau_new = _tangent(J_new, row, tau)
+            turn = float(np.arccos(np.clip(tau @ tau_new, -1.0, 1.0)))
+            if turn > opts.max_turn and ds_eff / 2 >= opts.ds_min:
+                # the tangent turned too far for one step (the predictor may have crossed to
+                # another branch, or stepped over a fold pair): refused, half the step again
+                refused += 1
+                ds = ds_eff / 2
+                continue
+            if prob.krylov:
+                try:
                     check = (len(records) % opts.stability_every == 0 or tau_new[-1] * tau[-1] < 0
                              or not (lo <= pt.p <= hi))  # fmt: skip
                     J_new, blocks_new = None, nk.multipliers(pt, opts, len(records)) if check else None
@@ -446,18 +485,14 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
                         end = "ds_min"
                         break
                     continue
-            else:
-                u_new, J_new, blocks_new, its = new
-                row, _ = prob.phase(u_new, ref)
-                tau_new = _tangent(J_new, row, tau)
             s_acc += float(np.linalg.norm(u_new - u))
             u, J, blocks, tau = u_new, J_new, blocks_new, tau_new
             records.append(_record(prob, u, blocks, s_acc, opts))
             records[-1]["tau_p"] = float(tau[-1])
+            records[-1]["turn"] = turn
             _krylov_extras(prob, records[-1], blocks is not None)
             bar.update(1)
-            grow = 1.5 if its <= 4 else (1.2 if its <= 6 else 0.7)
-            ds = min(ds_eff * grow, opts.ds_max)
+            ds = min(ds_eff * _growth(costly, turn, opts), opts.ds_max)
             ds = max(ds, opts.ds_min)
             _save_checkpoint(checkpoint, records, tau, ds, parameter, prob)
             if left(records[-1]["p"]):
@@ -471,10 +506,21 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     first = 0.0 if resume is not None or orbit.flow in prob._flows.values() else orbit.flow.integrated_steps / steps
     branch.ds.attrs["integrated_periods"] = prob.integrated_periods + first - getattr(prob, "check_periods", 0.0)
     branch.ds.attrs["jacobian"] = "krylov" if prob.krylov else "dense"
+    branch.ds.attrs["refused_steps"] = refused
     if prob.krylov:  # the largest Rayleigh-Ritz residual of the kept multipliers along the branch
         branch.ds.attrs["stability_periods"] = float(getattr(prob, "stability_periods", 0))
         branch.ds.attrs["multipliers"] = opts.multipliers
     return branch
+
+
+def _growth(costly: int, turn: float, opts: ContinuationOptions) -> float:
+    """Factor of the next step after a converged one (module docstring): by the corrector's
+    costly iterations (``costly``: Newton steps, or on the Newton-Krylov path its steps with
+    the period map's products, the model's quasi-Newton steps being free), at most 1.5, and by
+    the tangent's turn ``turn`` (rad), so that the next turns by about half ``max_turn``; not
+    below 0.5."""
+    grow = 1.5 if costly <= 4 else (1.2 if costly <= 6 else 0.7)
+    return max(min(grow, 0.5 * opts.max_turn / max(turn, 1e-12)), 0.5)
 
 
 class BranchStoppedWarning(UserWarning):
@@ -707,6 +753,8 @@ def _branch(records: list[dict], parameter: str, opts: ContinuationOptions, prob
                     {"long_name": "Floquet multipliers computed at this point (else stability carried)"}),
         "spectral_radius": ("point", np.array([r["rho"] for r in records]), {"units": "1"}),
         "tangent_parameter": ("point", np.array([r.get("tau_p", math.nan) for r in records]), {"units": "1"}),
+        "tangent_turn": ("point", np.array([r.get("turn", math.nan) for r in records]),
+                         {"units": "rad", "long_name": "turn of the tangent from the previous point"}),
         "multiplier_re": (("point", "multiplier"), mu.real),
         "multiplier_im": (("point", "multiplier"), mu.imag),
         "y0": (("point", "state"), np.array([r["y0"] for r in records]), {"long_name": "state [q, qd] at t0 (SI)"}),
@@ -760,7 +808,7 @@ def _load_checkpoint(path):
     mu = d["multiplier_re"].values + 1j * d["multiplier_im"].values
     metric_names = [v for v in d.data_vars if d[v].dims == ("point",) and v not in (
         "parameter", "arclength", "norm", "period", "stable", "spectral_radius", "tangent_parameter", "checked",
-        "multiplier_residual")]
+        "multiplier_residual", "tangent_turn")]
     records = []
     for i in range(d.sizes["point"]):
         m = mu[i]
@@ -769,6 +817,7 @@ def _load_checkpoint(path):
                         "rho": float(d["spectral_radius"][i]), "norm": float(d["norm"][i]),
                         "period": float(d["period"][i]), "tau_p": float(d["tangent_parameter"][i]),
                         "checked": bool(d["checked"][i]) if "checked" in d else True,
+                        "turn": float(d["tangent_turn"][i]) if "tangent_turn" in d else math.nan,
                         "metrics": {k: float(d[k][i]) for k in metric_names}})  # fmt: skip
     return {"records": records, "tau": d["last_tangent"].values, "ds": d.attrs["ds"], "scale": d["scale"].values,
             "t0": float(d.attrs["t0"])}
@@ -778,7 +827,8 @@ def _orbit_from(resume, system_of, steps, opts, periods) -> PeriodicOrbit:
     """A stand-in first orbit for a resumed branch (its state, scale and t0)."""
     r0 = resume["records"][0]
     sys = system_of(r0["p"])
-    flow = FlowMap(sys, periods * forcing_period(sys), steps=steps, mesh=opts.shooting.mesh)
+    flow = FlowMap(sys, periods * forcing_period(sys), steps=steps, mesh=opts.shooting.mesh,
+                   locate_contacts=opts.shooting.contacts)  # fmt: skip
     return PeriodicOrbit(np.asarray(r0["y0"]), resume["t0"], flow.period, r0["mu"], np.empty(0), np.empty((0, 0)),
                          resume["scale"], 0.0, 0, flow)  # fmt: skip
 
