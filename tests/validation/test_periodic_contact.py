@@ -62,9 +62,10 @@ from tests.unit.study_systems import ks_speed, ks_system, small_pair
 DENSE = ShootingOptions(settle_periods=0, jacobian="dense")
 
 
-def reference_multipliers(orbit, h: float = 1e-6) -> np.ndarray:
-    """Eigenvalues of the central differences (scaled, free components) of the period map by
-    DOP853 at rtol 1e-10 on the compiled right-hand side, at ``orbit``'s state."""
+def reference_multipliers(orbit, h: float = 1e-6, rtol: float = 1e-10) -> np.ndarray:
+    """Eigenvalues of the central differences over ``h`` (scaled, free components) of the period
+    map by DOP853 at ``rtol`` (atol 1e-2 rtol of the scale) on the compiled right-hand side, at
+    ``orbit``'s state."""
     from scipy.integrate import solve_ivp
 
     flow, y0, scale = orbit.flow, orbit.y0, orbit.scale
@@ -74,7 +75,7 @@ def reference_multipliers(orbit, h: float = 1e-6) -> np.ndarray:
 
     def period_map(y):
         r = solve_ivp(lambda t, z: evaluate_rhs(asm, t, z, P), (orbit.t0, orbit.t0 + flow.period), y,
-                      method="DOP853", rtol=1e-10, atol=1e-12 * scale)  # fmt: skip
+                      method="DOP853", rtol=rtol, atol=1e-2 * rtol * scale)  # fmt: skip
         assert r.success
         return r.y[:, -1]
 
@@ -191,32 +192,13 @@ def test_paper_preset_phase_multiplier_is_one_with_the_saltation():
 
 # ---------------------------------------------------------------------- the located map
 def sharp_reference_multipliers(orbit) -> np.ndarray:
-    """As :func:`reference_multipliers`, sharper: DOP853 at rtol 1e-11 and central differences
-    over 1e-4 of the scale (the differences' noise rtol / h 1e-7 instead of 1e-4). At rtol
-    1e-10 over 1e-6 the reference's own multipliers moved by up to 1.4e-3 between orbits 1e-8
-    apart (its step control changes with the state): enough for the stepped-over map's
-    1e-2 above, too coarse for the located map's. These agree within 1e-7 with rtol 1e-12
-    and with a step of 1e-5."""
-    from scipy.integrate import solve_ivp
-
-    flow, y0, scale = orbit.flow, orbit.y0, orbit.scale
-    asm = flow.assembly
-    P = asm.params()
-    free = np.array([i for i in range(2 * flow.n) if i not in flow.held])
-
-    def period_map(y):
-        r = solve_ivp(lambda t, z: evaluate_rhs(asm, t, z, P), (orbit.t0, orbit.t0 + flow.period), y,
-                      method="DOP853", rtol=1e-11, atol=1e-13 * scale)  # fmt: skip
-        assert r.success
-        return r.y[:, -1]
-
-    h = 1e-4
-    M = np.empty((free.size, free.size))
-    for c, k in enumerate(free):
-        e = np.zeros(y0.size)
-        e[k] = h * scale[k]
-        M[:, c] = ((period_map(y0 + e) - period_map(y0 - e)) / (2 * h) / scale)[free]
-    return np.linalg.eigvals(M)
+    """:func:`reference_multipliers` sharper: DOP853 at rtol 1e-11 and central differences over
+    1e-4 of the scale (the differences' noise rtol / h 1e-7 instead of 1e-4). At rtol 1e-10
+    over 1e-6 the reference's own multipliers moved by up to 1.4e-3 between orbits 1e-8 apart
+    (its step control changes with the state): enough for the stepped-over map's 1e-2 above,
+    too coarse for the located map's. These agree within 1e-7 with rtol 1e-12 and with a step
+    of 1e-5."""
+    return reference_multipliers(orbit, h=1e-4, rtol=1e-11)
 
 
 @pytest.mark.parametrize("case", ["b5", "damped pair"])

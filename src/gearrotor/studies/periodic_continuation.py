@@ -446,45 +446,34 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
                 ds_eff = ds
             new = nk.correct(prob, u, tau, ds_eff, ref, opts, stats) if prob.krylov else _correct(
                 prob, u, tau, ds_eff, J, ref, opts)
-            if new is None:
+            if new is not None:
+                try:
+                    if prob.krylov:
+                        u_new, pt, its, costly = new
+                        tau_new = nk.tangent(prob, pt, ref, tau, opts)
+                    else:
+                        u_new, J_new, blocks_new, its = new
+                        costly = its
+                        row, _ = prob.phase(u_new, ref)
+                        tau_new = _tangent(J_new, row, tau)
+                    turn = float(np.arccos(np.clip(tau @ tau_new, -1.0, 1.0)))
+                    if turn > opts.max_turn and ds_eff / 2 >= opts.ds_min:
+                        # the tangent turned too far for one step (the predictor may have crossed
+                        # to another branch, or over a pair of folds): refused, the step halved
+                        refused += 1
+                        new = None
+                    elif prob.krylov:
+                        check = (len(records) % opts.stability_every == 0 or tau_new[-1] * tau[-1] < 0
+                                 or not (lo <= pt.p <= hi))  # fmt: skip
+                        J_new, blocks_new = None, nk.multipliers(pt, opts, len(records)) if check else None
+                except (SimulationError, ConfigError):
+                    new = None
+            if new is None:  # the corrector failed, or the point was refused: half the step again
                 ds = ds_eff / 2
                 if ds < opts.ds_min:
                     end = "ds_min"
                     break
                 continue
-            if prob.krylov:
-                u_new, pt, its, costly = new
-                try:
-                    tau_new = nk.tangent(prob, pt, ref, tau, opts)
-                except (SimulationError, ConfigError):
-                    ds = ds_eff / 2
-                    if ds < opts.ds_min:
-                        end = "ds_min"
-                        break
-                    continue
-            else:
-                u_new, J_new, blocks_new, its = new
-                costly = its
-                row, _ = prob.phase(u_new, ref)
-                tau_new = _tangent(J_new, row, tau)
-            turn = float(np.arccos(np.clip(tau @ tau_new, -1.0, 1.0)))
-            if turn > opts.max_turn and ds_eff / 2 >= opts.ds_min:
-                # the tangent turned too far for one step (the predictor may have crossed to
-                # another branch, or stepped over a fold pair): refused, half the step again
-                refused += 1
-                ds = ds_eff / 2
-                continue
-            if prob.krylov:
-                try:
-                    check = (len(records) % opts.stability_every == 0 or tau_new[-1] * tau[-1] < 0
-                             or not (lo <= pt.p <= hi))  # fmt: skip
-                    J_new, blocks_new = None, nk.multipliers(pt, opts, len(records)) if check else None
-                except (SimulationError, ConfigError):
-                    ds = ds_eff / 2
-                    if ds < opts.ds_min:
-                        end = "ds_min"
-                        break
-                    continue
             s_acc += float(np.linalg.norm(u_new - u))
             u, J, blocks, tau = u_new, J_new, blocks_new, tau_new
             records.append(_record(prob, u, blocks, s_acc, opts))
