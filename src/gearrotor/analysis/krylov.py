@@ -265,14 +265,25 @@ def newton_krylov(sh, X: np.ndarray, tol: float, max_iter: int, stall_tol: float
                           "the state scale): start closer to the orbit (more settle_periods)")  # fmt: skip
 
 
+#: Eigenvalues asked of ARPACK beyond the multipliers reported. On a clustered spectrum (the
+#: period of one mesh period: the leading moduli of the paper preset in contact loss lie within
+#: 0.007 of each other) the restarted iteration's k-th Ritz value can settle on the wrong one of
+#: two close eigenvalues: asked for exactly the 8 reported, ARPACK to 1e-10 gave
+#: -0.1364 +- 0.9654i (modulus 0.9750) as the fourth pair at a point where the dense monodromy's
+#: fourth is -0.8937 +- 0.3926i (0.9761); the guard keeps the reported ones inside the
+#: converged set, as the recycled multipliers' ``recycle_guard`` does.
+ARNOLDI_GUARD = 2
+
+
 def arnoldi_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, tol: float = 1e-8,
-                        v0: np.ndarray | None = None):  # fmt: skip
+                        v0: np.ndarray | None = None, guard: int = ARNOLDI_GUARD):  # fmt: skip
     """(nontrivial, trivial) leading Floquet multipliers of the orbit through ``y`` (full state,
     SI) from products of ``op`` (M at its x), by implicitly restarted Arnoldi (module docstring).
 
     ``k`` nontrivial multipliers at most, by decreasing modulus; ``tol`` the relative accuracy
     asked of ARPACK; ``v0`` its start vector (default uniform; a neighbouring orbit's leading
-    eigenvector saves products). The real part of the leading eigenvector is left in
+    eigenvector saves products); ``guard`` eigenvalues asked of ARPACK beyond the ``k`` reported
+    (:data:`ARNOLDI_GUARD`). The real part of the leading eigenvector is left in
     ``op.leading``.
     """
     from scipy.sparse.linalg import ArpackNoConvergence, LinearOperator, eigs
@@ -292,7 +303,7 @@ def arnoldi_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, tol: float
         v = np.asarray(v, dtype=float).ravel()
         return proj(op.matvec(proj(v)))
 
-    kk = min(k + max(n_tr - 1, 0), n - 2)
+    kk = min(k + max(n_tr - 1, 0) + max(int(guard), 0), n - 2)
     A = LinearOperator((n, n), matvec=mv, dtype=float)
     v0 = proj(np.ones(n) / math.sqrt(n) if v0 is None or len(v0) != n else np.asarray(v0, dtype=float))
     try:
@@ -317,5 +328,5 @@ def arnoldi_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, tol: float
     return mu[:k], np.asarray(trivial, dtype=complex)
 
 
-__all__ = ["KrylovStats", "PeriodMapOperator", "newton_krylov", "arnoldi_multipliers", "bordered_step",
-           "unfolding_column", "gmres_solve", "GMRES_ACCEPT", "secant_update"]
+__all__ = ["KrylovStats", "PeriodMapOperator", "newton_krylov", "arnoldi_multipliers", "ARNOLDI_GUARD",
+           "bordered_step", "unfolding_column", "gmres_solve", "GMRES_ACCEPT", "secant_update"]
