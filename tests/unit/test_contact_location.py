@@ -93,7 +93,7 @@ def test_the_options_refuse_what_does_not_go_together():
         find_periodic_orbit(s, flow=FlowMap(s), options=ShootingOptions(saltation=True, settle_periods=0))
     from gearrotor.studies.periodic_continuation import ContinuationOptions
 
-    for bad in (0.0, -1.0, 4.0, math.nan, "0.6"):
+    for bad in (0.0, -1.0, 4.0, math.nan, "0.6", True):
         with pytest.raises(ConfigError, match="continuation.max_turn"):
             ContinuationOptions(max_turn=bad)
 

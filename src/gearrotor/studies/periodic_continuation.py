@@ -151,7 +151,8 @@ class ContinuationOptions:
         v = self.stability_every
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise ConfigError("continuation.stability_every", f"expected an integer >= 1, got {v!r}")
-        if not (isinstance(self.max_turn, (int, float)) and 0 < self.max_turn <= math.pi):
+        if isinstance(self.max_turn, bool) or not (isinstance(self.max_turn, (int, float))
+                                                   and 0 < self.max_turn <= math.pi):  # fmt: skip
             raise ConfigError("continuation.max_turn", f"expected an angle in (0, pi] rad, got {self.max_turn!r}")
         for key in ("ds", "ds_min", "ds_max", "dp_max", "tol", "fd_param"):
             v = getattr(self, key)
