@@ -25,14 +25,18 @@ iteration.
 - Floquet multipliers: the eigenvalues of the monodromy matrix with the trivial ones (the
   phase, and under ``torque`` the mean speed) deflated exactly.
 
-Limits: the integrator locates the stiffness switches but steps over the contact changes
-(drive flank, separated, back flank), so across them the period map is only piecewise smooth
-and the finite-difference monodromy is that of the discrete map: with an undamped mesh first
-order in the step (on B5 at its default step about 1e-2 in the mesh's multipliers); with a
-damped mesh it misses the jump of the damper's force at the contact change at any step, which
+Contact changes: the period integrations locate the stiffness switches and, by default
+(:attr:`ShootingOptions.locate_contacts`), the contact changes (drive flank, separated, back
+flank; :mod:`gearrotor.solvers.rk4`): the period map is then continuous and its differences
+carry the damper's force jump (on B5 and a damped pair at the default step, the multipliers
+within 7.9e-5 and 1.5e-6 of a DOP853 reference). Stepped over (``locate_contacts=False``),
+the map is only piecewise continuous and the finite-difference monodromy is that of the
+discrete map: with an undamped mesh first order in the step (on B5 at its default step about
+1e-2 in the mesh's multipliers); with a damped mesh it misses the jump of the damper's force
+at the contact change at any step, which
 :func:`gearrotor.analysis.saltation.saltation_multipliers` puts back
-(tests/validation/test_periodic_contact.py, docs/analyses.md "Limits");
-at a grazing orbit (a contact that just touches) the map is only once differentiable and the
+(tests/validation/test_periodic_contact.py, docs/analyses.md "Limits").
+At a grazing orbit (a contact that just touches) the map is only once differentiable and the
 monodromy matrix is that of one side. Speed ramps are refused (no
 periodic forcing).
 """
@@ -313,7 +317,8 @@ class ShootingOptions:
         stepped-over map instead; both together are refused).
     stall_tol : float
         Also converged where the residual stops decreasing below this (-): the floor left by
-        the kinks of the discrete map (contact changes stepped over) or by the slow drift of
+        the kinks of the discrete map (contact changes stepped over, ``locate_contacts=False``)
+        or by the slow drift of
         a free mean speed (``torque`` law, whose orbit is periodic only to that drift).
     """
 
@@ -458,7 +463,7 @@ def state_scale(flow: FlowMap, y0: np.ndarray, t0: float) -> np.ndarray:
     Tolerances and differencing steps are relative to it: a component that hardly moves (a
     support 10^4 times stiffer than the mesh) is solved to the accuracy of the mesh's motion,
     not of its own, so that the small kinks of the discrete period map where a contact change
-    crosses an RK4 stage (contact changes are stepped over) stay below the tolerance.
+    crosses an RK4 stage (where the contact changes are stepped over) stay below the tolerance.
     """
     from ..mesh.kinematics import MO_DTE
 

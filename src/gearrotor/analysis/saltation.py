@@ -1,7 +1,10 @@
 """Saltation corrections of the finite-difference monodromy at the mesh's contact changes.
 
-The compiled RK4 steps over the contact changes of a mesh (drive flank, separated, back
-flank: the dynamic transmission error delta crossing +b or -b), so the derivative of the
+This module corrects the period map that steps over the contact changes of a mesh (``FlowMap(...,
+locate_contacts=False)``; the periodic solvers locate them by default, whose differences then
+carry the jumps themselves: docs/analyses.md "Limits"). The compiled RK4 then steps over the
+changes (drive flank, separated, back flank: the dynamic transmission error delta crossing +b
+or -b), so the derivative of the
 discrete period map, which the shooting's finite differences measure, sees the vector field
 of one side at each stage and not the jump of the field at the crossing. With mesh damping
 the field does jump there (the damper's force c delta' acts on one side only), and the
