@@ -10,9 +10,8 @@ from numba import njit
 from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
 
 from ..dynamics.reduced_kernel import reduced_rhs
-from ..dynamics.kernel import (
-    NO_REFCOUNT, full_rhs, hold_stiffness, next_switch_time, record, release_stiffness, state_ok, stiffness_record,
-)  # fmt: skip
+from ..dynamics.kernel import NO_REFCOUNT, full_rhs, record, state_ok
+from ..dynamics.mesh_events import hold_stiffness, next_switch_time, release_stiffness, stiffness_record
 
 # Dormand-Prince tableau: stage s takes y + h sum_j A[s, j] k_j; its 6th row is the 5th-order
 # solution (B), whose evaluation k_7 is the first stage of the next step (FSAL); E the error weights.

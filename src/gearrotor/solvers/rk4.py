@@ -42,10 +42,9 @@ from numba import njit
 from .. import _jit  # noqa: F401  (the kernel cache location, before the first njit)
 
 from ..dynamics.reduced_kernel import reduced_rhs
-from ..dynamics.kernel import (
-    NO_REFCOUNT, contact_event, contact_gaps, full_rhs, hold_contacts, hold_stiffness, next_switch_time, record,
-    record_from, release_contacts, release_stiffness, state_ok, stiffness_record,
-)  # fmt: skip
+from ..dynamics.kernel import NO_REFCOUNT, full_rhs, record, record_from, state_ok
+from ..dynamics.mesh_events import (contact_event, contact_gaps, hold_contacts, hold_stiffness, next_switch_time,
+                                    release_contacts, release_stiffness, stiffness_record)  # fmt: skip
 
 #: Stage nodes c_s and the weight of the previous stage in its input, a_s (classical RK4).
 C = np.array([0.0, 0.5, 0.5, 1.0])
