@@ -75,17 +75,22 @@ class Simulation:
         The model (validated on construction).
     options : SimulationOptions
         Times, sampling and solver.
+    assembly : Assembly, optional
+        ``assemble(system)`` if already built (a period map builds one for all its runs).
     """
 
-    def __init__(self, system: System, options: SimulationOptions | None = None):
+    def __init__(self, system: System, options: SimulationOptions | None = None, assembly: Assembly | None = None):
         self.system = system.validate()
         self.options = options or SimulationOptions()
         self._check_speed(0.0)
-        self.assembly: Assembly = assemble(system)
+        #: ``assemble(system)``, or the one given (built already for this system)
+        self.assembly: Assembly = assemble(system) if assembly is None else assembly
         self._basis = None
         self._q0: np.ndarray | None = None
         self._frequencies: np.ndarray | None = None
         self._rate: float | None = None
+        self._kernel_data = None  # (assembly, basis, KernelData) of the last kernel_data()
+        self._limit = None  # (assembly, equilibrium, divergence_limit)
 
     # ------------------------------------------------------------------ set-up
     def _check_speed(self, t0: float) -> None:
@@ -122,12 +127,25 @@ class Simulation:
         return self._basis
 
     def kernel_data(self):
-        """The compiled kernel's data: the full model's, or the reduced one's (docs/reduction.md)."""
-        if self.basis is None:
-            return self.assembly.params()
-        from .dynamics.reduction import reduced_params
+        """The compiled kernel's data: the full model's, or the reduced one's (docs/reduction.md).
 
-        return reduced_params(self.assembly, self.basis)
+        Built once per assembly and basis; every call returns it with fresh mutable parts
+        (:func:`~gearrotor.dynamics.kernel.fresh_scratch`), as a new build would: a period map
+        runs one simulation thousands of times (0.17 ms a build on the ``paper`` preset).
+        """
+        from .dynamics.kernel import fresh_scratch
+
+        key = (self.assembly, self.basis)
+        cached = self._kernel_data
+        if cached is None or cached[0] is not key[0] or cached[1] is not key[1]:
+            if self.basis is None:
+                P = self.assembly.params()
+            else:
+                from .dynamics.reduction import reduced_params
+
+                P = reduced_params(self.assembly, self.basis)
+            self._kernel_data = cached = (key[0], key[1], P)
+        return fresh_scratch(cached[2])
 
     @property
     def natural_frequencies(self) -> np.ndarray:
@@ -286,12 +304,16 @@ class Simulation:
         bow and eccentricity (the geometric centre follows a balanced bow, the mass centre an
         unbalanced one; the start-up transient can double them) and the static deflection.
         """
+        if self._limit is not None and self._limit[0] is self.assembly and self._limit[1] is self.equilibrium:
+            return self._limit[2]
         nf = self.assembly.node_f
         offsets = float(np.max(np.abs(nf[:, NF_RHO])) + np.max(nf[:, NF_E])) if nf.size else 0.0
         q0 = self.equilibrium
         static = float(np.max(np.abs(q0[self.assembly.dof[:, :2]]))) if q0.size else 0.0
         d_min = min(min(s.outer_diameters) for s in self.system.shafts)
-        return 0.1 * d_min + 4.0 * (offsets + static)
+        limit = 0.1 * d_min + 4.0 * (offsets + static)
+        self._limit = (self.assembly, self.equilibrium, limit)
+        return limit
 
     def _divergence_message(self, t_fail: float, dt: float | None) -> str:
         where = (f"the run diverged at t = {t_fail:.6g} s (NaN or a displacement beyond {self.divergence_limit:.3g} m: "

@@ -435,6 +435,21 @@ def state_ok(y, P, limit):
     return True
 
 
+#: The fields of :class:`KernelData` that a run writes (the per-mesh stiffness and contact
+#: modes, which start at "auto", and the scratch), and those of its reduced model's
+#: :class:`~gearrotor.dynamics.reduced_kernel.ReducedKernel`: :func:`fresh_scratch` copies them.
+MUTABLE = ("mesh_mode", "contact_mode", "sv", "cap", "red_q", "red_qd", "red_gw", "rb_out")
+REDUCED_MUTABLE = ("x", "ang", "U", "Y", "S", "z", "t_last")
+
+
+def fresh_scratch(P: KernelData) -> KernelData:
+    """``P`` with its own copy of every field a run writes (:data:`MUTABLE`), the constant
+    arrays shared: a kernel data built once serves many runs, concurrent ones included (the
+    threads of multiple shooting), as a new ``Assembly.params()`` each would."""
+    rk = P.rk._replace(**{k: getattr(P.rk, k).copy() for k in REDUCED_MUTABLE})
+    return P._replace(rk=rk, **{k: getattr(P, k).copy() for k in MUTABLE})
+
+
 def work_arrays(n_nodes: int, n_dof: int, n_meshes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Allocate the kernel's work arrays (W, f, mo)."""
     return np.zeros((n_nodes, N_WORK)), np.zeros(n_dof), np.zeros((max(n_meshes, 1), N_MO))
