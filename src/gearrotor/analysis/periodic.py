@@ -67,7 +67,7 @@ def _lcm_fractions(values: list[Fraction]) -> Fraction:
     return Fraction(num, den)
 
 
-def forcing_period(system: "System", max_denominator: int = 100000) -> float:
+def forcing_period(system: "System", max_denominator: int = 100000, assembly=None) -> float:
     """The period (s) of the forcing of ``system`` at its nominal speeds.
 
     The least common multiple of every mesh period (stiffness and static transmission error
@@ -81,6 +81,8 @@ def forcing_period(system: "System", max_denominator: int = 100000) -> float:
         The system.
     max_denominator : int
         Largest denominator of the rational speed ratios.
+    assembly : Assembly, optional
+        ``assemble(system)`` if already built.
 
     Returns
     -------
@@ -99,7 +101,7 @@ def forcing_period(system: "System", max_denominator: int = 100000) -> float:
     t_in = 2 * math.pi / w_in
     from ..mesh.layout import MF_NREV, MF_PREV
 
-    asm = assemble(system)
+    asm = assemble(system) if assembly is None else assembly
     parts: list[Fraction] = []
     for k, m in enumerate(system.meshes):
         fm = system.mesh_geometry(m).mesh_frequency
@@ -122,7 +124,7 @@ class FlowMap:
     system : System
         The model (constant speed).
     period : float, optional
-        The period T (s); default :func:`forcing_period`.
+        The period T (s); default ``periods`` times :func:`forcing_period`.
     steps : int, optional
         RK4 steps per period. Default: the step of a time-domain run of ``system`` sampled at
         ``samples_per_period`` samples per mesh period (as :class:`~gearrotor.studies.SweepOptions`
@@ -137,25 +139,31 @@ class FlowMap:
         Locate the contact changes too (:class:`~gearrotor.solvers.base.SolverOptions`): the
         map is then continuous in the state (:attr:`ShootingOptions.locate_contacts`). False
         for the stepped-over map that the saltation correction expects.
+    periods : int
+        Forcing periods in the default ``period``.
     """
 
     def __init__(self, system: "System", period: float | None = None, steps: int | None = None,
                  samples_per_period: int = 64, mesh: int = 0, locate_switches: bool = True,
-                 locate_contacts: bool = True):  # fmt: skip
+                 locate_contacts: bool = True, periods: int = 1):  # fmt: skip
+        from ..dynamics.assembly import assemble
         from ..simulation import Simulation
         from ..studies.continuation import mesh_period
         from ..options import SimulationOptions
         from ..solvers.base import SolverOptions
 
         self.system = system.validate()
-        self.period = float(period) if period is not None else forcing_period(system)
+        asm = assemble(system)  # once: the period's, the reference step's and the simulations'
+        self._assembly = asm
+        self.period = float(period) if period is not None else periods * forcing_period(system, assembly=asm)
         self.mesh = mesh
         self.locate = locate_switches
         self.contacts = bool(locate_contacts)
         if steps is None:
             tm = mesh_period(system, mesh) if system.meshes else self.period
             ref = Simulation(system, SimulationOptions(transient=0.0, duration=tm, sample_dt=tm / samples_per_period,
-                                                       solver=SolverOptions(locate_switches=locate_switches)))  # fmt: skip
+                                                       solver=SolverOptions(locate_switches=locate_switches)),
+                             assembly=asm)  # fmt: skip
             steps = max(1, int(round(self.period / ref.dt)))
         self.steps = int(steps)
         self.dt = self.period / self.steps
@@ -181,11 +189,9 @@ class FlowMap:
                                      solver=SolverOptions(dt=self.dt, locate_switches=self.locate,
                                                           locate_contacts=self.contacts),
                                      with_velocity=per_step > 0)  # fmt: skip
-            sim = Simulation(self.system, opts)
+            sim = Simulation(self.system, opts, assembly=self._assembly)
             if self._sims:
-                first = next(iter(self._sims.values()))
-                sim.assembly = first.assembly
-                sim._q0 = first._q0
+                sim._q0 = next(iter(self._sims.values()))._q0
             self._sims[key] = sim
         return self._sims[key]
 
@@ -417,6 +423,7 @@ class PeriodicOrbit:
     stability_tol: float = 1e-5
     start_monodromy: np.ndarray | None = field(default=None, repr=False)
     _result: object = field(default=None, repr=False)
+    _raw: tuple | None = field(default=None, repr=False)  # (samples per step, simulation, RunOutput)
 
     @property
     def stable(self) -> bool:
@@ -432,8 +439,19 @@ class PeriodicOrbit:
     def result(self):
         """The orbit over one period as a :class:`~gearrotor.results.Result` (one more integration)."""
         if self._result is None:
-            self._result = self.flow.sample(self.y0, self.t0, self.min_samples)
+            from ..results.result import Result
+
+            self._result = Result.from_run(*self._sampled(self.min_samples))
         return self._result
+
+    def _sampled(self, min_samples: int):
+        """(simulation, RunOutput) of the orbit over one period, sampled at least ``min_samples``
+        times per period: integrated once for :meth:`result` and :meth:`orbit_norm` where both
+        ask the same samples per step (a whole number, ``FlowMap.sample_raw``)."""
+        per = max(1, math.ceil(min_samples / self.flow.steps))
+        if self._raw is None or self._raw[0] != per:
+            self._raw = (per, *self.flow.sample_raw(self.y0, self.t0, min_samples))
+        return self._raw[1:]
 
     @property
     def ds(self) -> "xr.Dataset":
@@ -448,7 +466,7 @@ class PeriodicOrbit:
 
     def orbit_norm(self) -> float:
         """RMS over the period of the scaled deviation of the state from its mean (-)."""
-        _, out = self.flow.sample_raw(self.y0, self.t0, 64)
+        _, out = self._sampled(64)
         y = np.hstack([out.q, out.qd]) / self.scale
         return float(np.sqrt(np.mean(np.sum((y - y.mean(0)) ** 2, axis=1))))
 
@@ -665,7 +683,7 @@ def find_periodic_orbit(system: "System", *, period: float | None = None, y0: np
     system : System
         The model, at constant speed.
     period : float, optional
-        The period T (s); default :func:`forcing_period`.
+        The period T (s); default ``periods`` times :func:`forcing_period`.
     y0 : ndarray, optional
         A start state at ``t0``; default the static equilibrium, then ``settle_periods``
         periods of time integration.

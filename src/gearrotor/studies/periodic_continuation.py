@@ -51,7 +51,7 @@ import numpy as np
 
 from ..analysis.base import AnalysisResult
 from ..analysis.periodic import (FlowMap, PeriodicOrbit, ShootingOptions, _Shooting, find_periodic_orbit,
-                                 floquet_multipliers, forcing_period, jacobian_method, monodromy_from)  # fmt: skip
+                                 floquet_multipliers, jacobian_method, monodromy_from)  # fmt: skip
 from ..errors import ConfigError, SimulationError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -279,7 +279,7 @@ class _Problem:
             if len(self._flows) > 6:
                 self._steps_dropped += self._flows.pop(next(iter(self._flows))).integrated_steps
             sys = self.system_of(p)
-            self._flows[p] = FlowMap(sys, self.periods * forcing_period(sys), steps=self.steps,
+            self._flows[p] = FlowMap(sys, steps=self.steps, periods=self.periods,
                                      mesh=self.shoot_opts.mesh, locate_contacts=self.shoot_opts.contacts)  # fmt: skip
         return self._flows[p]
 
@@ -373,7 +373,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
         # the first point's multipliers come from the continuation (multipliers(), below); with
         # the recycled ones, from the monodromy at the start of the orbit's Newton iteration
         orbit = find_periodic_orbit(sys0, y0=y0, options=opts.shooting, multipliers=False,
-                                    flow=FlowMap(sys0, periods * forcing_period(sys0), steps=steps,
+                                    flow=FlowMap(sys0, steps=steps, periods=periods,
                                                  mesh=opts.shooting.mesh, locate_contacts=opts.shooting.contacts),
                                     start_monodromy=opts.multipliers == "recycled")  # fmt: skip
     if resume is not None:
@@ -817,7 +817,7 @@ def _orbit_from(resume, system_of, steps, opts, periods) -> PeriodicOrbit:
     """A stand-in first orbit for a resumed branch (its state, scale and t0)."""
     r0 = resume["records"][0]
     sys = system_of(r0["p"])
-    flow = FlowMap(sys, periods * forcing_period(sys), steps=steps, mesh=opts.shooting.mesh,
+    flow = FlowMap(sys, steps=steps, periods=periods, mesh=opts.shooting.mesh,
                    locate_contacts=opts.shooting.contacts)  # fmt: skip
     return PeriodicOrbit(np.asarray(r0["y0"]), resume["t0"], flow.period, r0["mu"], np.empty(0), np.empty((0, 0)),
                          resume["scale"], 0.0, 0, flow)  # fmt: skip
