@@ -101,3 +101,60 @@ def test_toml_keys_of_the_recycling():
         "arnoldi", 1e-5, 3, 10, True)
     with pytest.raises(ConfigError, match="continuation.multipliers"):
         continuation_from_dict({**data, "continuation": {"multipliers": "Arnoldi"}})
+
+
+def test_refined_eigenpairs_are_those_of_the_changed_matrix():
+    """refine_eigen follows the leading eigenpairs of A0 to those of A0 plus a rank-3 change
+    (as a probe changes the model), against numpy's eigendecomposition of the changed matrix;
+    on the clustered spectrum of the stale-model test (moduli 0.98 .. 0.5, no gap)."""
+    from gearrotor.analysis.floquet_recycling import REFINE_TOL, dominant_eigen, refine_eigen
+
+    rng = np.random.default_rng(11)
+    n = 60
+    lead = [0.98 * np.exp(1j * 0.7), 0.975 * np.exp(1j * 2.1), 0.97 * np.exp(1j * 1.3), 0.965 + 0j, -0.96 + 0j]
+    A0 = _matrix(n, np.array(lead + list(np.linspace(0.95, 0.5, n - 8)), dtype=complex), rng)
+    mu0, Z0 = dominant_eigen(A0, 8)
+    A1 = A0 + 1e-3 * rng.standard_normal((n, 3)) @ rng.standard_normal((3, n))
+    mu, Z = refine_eigen(A1, mu0, Z0, range(8))
+    ev, V = np.linalg.eig(A1)
+    for m, z in zip(mu, Z.T):
+        j = int(np.argmin(np.abs(ev - m)))
+        assert abs(ev[j] - m) <= 1e-8, (m, ev[j])
+        v = V[:, j] / np.linalg.norm(V[:, j])
+        assert abs(v.conj() @ z) >= 1 - 1e-8
+        assert np.linalg.norm(A1 @ z - m * z) <= REFINE_TOL * np.linalg.norm(A1, 1)
+    assert np.all(np.diff(np.abs(mu)) <= 0)  # by decreasing modulus
+    for m in mu[np.abs(mu.imag) > 0]:  # the pairs stay exact conjugates
+        assert np.min(np.abs(mu - np.conj(m))) == 0.0
+    assert abs(mu[0] - mu0[0]) > 1e-5  # the change moved them: the check is not of the start
+
+
+def test_refinement_that_meets_one_eigenvector_twice_is_refused():
+    from gearrotor.analysis.floquet_recycling import refine_eigen
+
+    rng = np.random.default_rng(2)
+    A = _matrix(20, np.array([0.9, 0.5] + list(np.linspace(0.4, 0.1, 18)), dtype=complex), rng)
+    ev, V = np.linalg.eig(A)
+    v = np.real(V[:, np.argmax(np.abs(ev))])
+    Z = np.column_stack([v + 1e-3 * rng.standard_normal(20), v + 1e-3 * rng.standard_normal(20)])
+    assert refine_eigen(A, np.array([0.9, 0.9 + 1e-4]), Z, range(2)) is None
+
+
+def test_following_the_last_eigenpairs_gives_the_dense_answer():
+    """recycled_multipliers started from the eigenpairs of the last call (``start``, as along a
+    branch) on a changed operator: the same leading multipliers as numpy's, within the bound."""
+    rng = np.random.default_rng(3)
+    n = 60
+    lead = [0.98 * np.exp(1j * 0.7), 0.975 * np.exp(1j * 2.1), 0.97 * np.exp(1j * 1.3), 0.965 + 0j, -0.96 + 0j]
+    M = _matrix(n, np.array(lead + list(np.linspace(0.95, 0.5, n - 8)), dtype=complex), rng)
+    stale = M + 2e-3 * rng.standard_normal((n, n))
+    _, _, Mh, info = recycled_multipliers(_Op(M), np.zeros(n), 6, stale, tol=1e-6)
+    M2 = M + 1e-3 * rng.standard_normal((n, n))  # the next point's operator
+    op = _Op(M2)
+    mu, _, _, info2 = recycled_multipliers(op, np.zeros(n), 6, Mh, tol=1e-6, start=info.tracked)
+    exact = np.linalg.eigvals(M2)
+    exact = exact[np.argsort(-np.abs(exact), kind="stable")]
+    assert info2.converged
+    err = max(float(np.min(np.abs(mu - m))) for m in exact[:6])
+    assert err <= 10 * info2.residual and info2.residual <= 1e-7, (err, info2.residual)
+    assert op.products == info2.products < n

@@ -16,6 +16,15 @@ change. :func:`recycled_multipliers` makes them exact by a model-based subspace 
    imaginary, orthonormalised) are probed: one product each, the model updated on the
    enlarged S, and back to 2.
 
+The eigenvectors of step 2 come from a dense eigendecomposition of the model where nothing
+better is known; between probes (the model changed on the probed directions only) and from
+one point to the next (the last point's eigenpairs, ``start``) they are followed by inverse
+iteration (:func:`refine_eigen`, the ``want`` ones and :data:`WATCH` more), and where those
+have converged a dense eigendecomposition checks them: the iteration ends on a dense one, as
+if every step had been dense (on the benchmark of :mod:`gearrotor.benchmarks.periodic`: 47
+dense decompositions and 278 followed instead of 279 dense, the eigen-algebra 2.0 s against
+3.5 s of wall time).
+
 At convergence every wanted z lies in S within ``tol``; on S the model *is* M (up to the
 noise of the differenced products), so (mu, z) is an eigenpair of M with the residual
 ||(M - Mhat) z_out|| <= ``tol`` times the model's error off S (measured on the last probed
@@ -56,6 +65,8 @@ class RecycleInfo:
     residual: float = math.inf  # its bound on the Ritz residual ||M z - mu z|| (scaled, -)
     converged: bool = False
     guard: np.ndarray | None = None  # the guard's multipliers, beyond the reported ones
+    #: the model's eigenpairs (mu, Z) of the last dense check, the next call's ``start``
+    tracked: tuple[np.ndarray, np.ndarray] | None = None
 
 
 def trivial_directions(sh, y: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
@@ -125,9 +136,85 @@ def dominant_eigen(A: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
     return mu[order], vec / np.linalg.norm(vec, axis=0)
 
 
+#: Eigenpairs of the model followed beyond the wanted ones between the dense checks of
+#: :func:`recycled_multipliers` (-).
+WATCH = 2
+
+#: Relative residual ||A z - mu z|| / ||A||_1 to which :func:`refine_eigen` takes an
+#: eigenpair of the model as converged (-).
+REFINE_TOL = 1e-9
+
+
+def refine_eigen(A: np.ndarray, mu: np.ndarray, Z: np.ndarray, cols, max_factorisations: int = 3,
+                 max_solves: int = 6):  # fmt: skip
+    """The eigenpairs ``cols`` of (mu, Z), eigenpairs of a nearby matrix, made eigenpairs of
+    ``A`` by inverse iteration: A - sigma I factorised at the old eigenvalue, up to
+    ``max_solves`` solves, then sigma moved to the Rayleigh quotient and factorised again (up to
+    ``max_factorisations``); a complex pair's partner column (the conjugate eigenvalue) follows
+    as the conjugate. Returns the new (mu, Z) by decreasing modulus, or None where one did not
+    converge to :data:`REFINE_TOL` or two columns met on one eigenvector.
+
+    Used between the probes of :func:`recycled_multipliers`, where the model changes on a few
+    directions only: cheaper than the dense eigendecomposition it replaces there (whose final
+    check stays dense).
+    """
+    from scipy.linalg.lapack import get_lapack_funcs
+
+    mu, Z = mu.astype(complex), Z.astype(complex)
+    n = A.shape[0]
+    tol = REFINE_TOL * (float(np.linalg.norm(A, 1)) or 1.0)
+    old = mu.copy()
+    done: set[int] = set()
+    eye = np.eye(n)
+    Ac = A.astype(complex)  # a real matrix times a complex vector: numpy casts the matrix each time
+    for j in cols:
+        if j in done:
+            continue
+        real = old[j].imag == 0.0
+        m = old[j].real if real else old[j]
+        z = Z[:, j].real.copy() if real else Z[:, j].copy()
+        z = z / np.linalg.norm(z)
+        Aj = A if real else Ac
+        ok = float(np.linalg.norm(Aj @ z - m * z)) <= tol
+        for _ in range(max_factorisations if not ok else 0):
+            B = Aj - m * eye
+            getrf, getrs = get_lapack_funcs(("getrf", "getrs"), (B,))
+            lu, piv, info = getrf(B, overwrite_a=True)
+            if info < 0:
+                return None
+            for _ in range(max_solves):
+                z, info = getrs(lu, piv, z)
+                nz = float(np.linalg.norm(z))
+                if info != 0 or not np.isfinite(nz) or nz == 0.0:
+                    return None
+                z = z / nz
+                Az = Aj @ z
+                m = (z @ Az) if real else z.conj() @ Az
+                if float(np.linalg.norm(Az - m * z)) <= tol:
+                    ok = True
+                    break
+            if ok:
+                break
+        if not ok:
+            return None
+        mu[j], Z[:, j] = m, z
+        done.add(j)
+        if not real:  # the conjugate pair
+            partner = [i for i in range(mu.size) if i != j and abs(old[i] - np.conj(old[j])) <= 1e-12 * abs(old[j])]
+            if partner:
+                mu[partner[0]], Z[:, partner[0]] = np.conj(m), np.conj(z)
+                done.add(partner[0])
+    for a in sorted(done):  # two columns on one eigenvector: the dense decomposition decides
+        for b in range(mu.size):
+            if b != a and abs(mu[a] - mu[b]) <= 1e-8 * abs(mu[a]) and abs(Z[:, a].conj() @ Z[:, b]) > 0.99:
+                return None
+    order = np.argsort(-np.abs(mu), kind="stable")
+    return mu[order], Z[:, order]
+
+
 def recycled_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, Mhat: np.ndarray,
                          pairs: list[tuple[np.ndarray, np.ndarray]] = (), tol: float = 1e-4, guard: int = 2,
-                         max_products: int | None = None):  # fmt: skip
+                         max_products: int | None = None, start: tuple[np.ndarray, np.ndarray] | None = None):  # fmt: skip
     """The ``k`` leading nontrivial Floquet multipliers at ``op``'s point from the recycled model
     ``Mhat`` of M (module docstring).
 
@@ -150,6 +237,9 @@ def recycled_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, Mhat: np.
         entering the reported set from below).
     max_products : int, optional
         Products at most (default: the number of unknowns).
+    start : (ndarray, ndarray), optional
+        The eigenpairs of ``Mhat`` that the last call left (``info.tracked``), followed
+        (:func:`refine_eigen`) instead of a first dense decomposition.
 
     Returns
     -------
@@ -174,9 +264,24 @@ def recycled_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, Mhat: np.
     want = min(k + (1 if w is not None else 0) + guard, n - 2)
     P = np.eye(n) if g is None else np.eye(n) - np.outer(g, g)
     model_error = 1.0  # ||(M - Mhat) d|| of the last probed unit directions d, at most
+    # each iteration's eigenpairs of the model: dense, or followed from the last ones (the
+    # model changed on the probed directions only); WATCH more than wanted are followed, so
+    # that one rising into the wanted set is seen there and not only by the dense check
+    tracked = min(want + WATCH, n - 1)
+    dense = start is None or start[0].size != tracked
+    if not dense:
+        mu_t, Z_t = start
     while True:
         info.iterations += 1
-        mu, Z = dominant_eigen(P @ Mh @ P, want)
+        A = P @ Mh @ P
+        if not dense:
+            ref = refine_eigen(A, mu_t, Z_t, range(mu_t.size))
+            dense = ref is None
+            if not dense:
+                mu_t, Z_t = ref
+        if dense:
+            mu_t, Z_t = dominant_eigen(A, tracked)
+        mu, Z = mu_t[:want], Z_t[:, :want]
         out = Z - Q @ (Q.T @ Z)
         if g is not None:
             out = out - np.outer(g, g @ out)
@@ -187,12 +292,19 @@ def recycled_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, Mhat: np.
         limit[nontrivial[:k]] = tol
         info.distance = float(np.max(dist[nontrivial[:k]])) if k else 0.0
         if np.all(dist <= limit):
-            info.converged = True
-            break
+            if dense:
+                info.converged = True
+                info.tracked = (mu_t, Z_t)
+                break
+            dense = True  # converged on the followed eigenvectors: checked on the dense model
+            continue
         D = _orthonormal(_real_basis(out[:, dist > limit]), Q if g is None else np.column_stack([Q, g]),
                          1e-3 * tol)  # fmt: skip
         if D.shape[1] == 0 or info.products + D.shape[1] > max_products:
             break
+        # the next model differs on D only: its eigenvectors are followed from these (all of them:
+        # on a clustered spectrum a small change turns the converged ones too)
+        dense = False
         new = [(d, op.matvec(d)) for d in D.T]
         info.products += len(new)
         model_error = max(float(np.linalg.norm(Md - Mh @ d)) for d, Md in new)
@@ -218,4 +330,5 @@ def _speed_index(mu: np.ndarray, Z: np.ndarray, w: np.ndarray | None) -> int:
     return int(np.argmax(overlap - 10.0 * (np.abs(mu - 1.0) > 0.05)))
 
 
-__all__ = ["recycled_multipliers", "RecycleInfo", "trivial_directions", "split_speed_multiplier", "dominant_eigen"]
+__all__ = ["recycled_multipliers", "RecycleInfo", "trivial_directions", "split_speed_multiplier", "dominant_eigen",
+           "refine_eigen"]

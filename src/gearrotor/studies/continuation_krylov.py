@@ -208,6 +208,7 @@ def seed_model(prob, M: np.ndarray) -> None:
     of a second dense monodromy there)."""
     prob.Mhat = np.array(M, dtype=float)
     prob.Mspec = prob.Mhat.copy()
+    prob.Mspec_eigen = None  # no eigenpairs of it yet (recycled_multipliers' start)
     prob.model_exact = True
 
 
@@ -260,13 +261,16 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
         # the spectral model: updated only with its own products at converged points, not
         # with the tangent's GMRES products there (nearly dependent, each with the noise of a
         # difference, they slowed its iteration: 1430 -> 1091 periods on the benchmark of
-        # gearrotor.benchmarks.periodic); the corrector's model prob.Mhat (Broyden steps off
-        # the orbit) is left as it is, so that the points of a branch do not depend on where
-        # its multipliers are computed (stability_every)
+        # gearrotor.benchmarks.periodic); the eigenpairs of the model that the last point's
+        # check left are followed from there
         mu, triv, Mh, info = recycled_multipliers(pt.op, y, k, prob.Mspec, [], opts.recycle_tol,
-                                                  opts.recycle_guard)  # fmt: skip
-        pt.pairs.extend(pt.op.log)
-        pt.op.log.clear()
+                                                  opts.recycle_guard, start=getattr(prob, "Mspec_eigen", None))  # fmt: skip
+        # the probes (exact products at the orbit, on the dominant eigenvectors) teach the
+        # corrector's model prob.Mhat too, as ARPACK's do below: 873 -> 749 periods of the
+        # corrector on the benchmark, the multipliers' unchanged (the branch's points then
+        # depend on stability_every, within the corrector's tolerance)
+        pt.recycle()
+        prob.Mspec_eigen = info.tracked
         if info.converged:
             prob.Mspec, residual, done = Mh, info.residual, True
     if not done:
