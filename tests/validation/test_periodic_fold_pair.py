@@ -49,3 +49,25 @@ def test_a_pair_of_close_folds_is_followed_and_its_middle_is_unstable():
                                 options=ShootingOptions(settle_periods=0, jacobian="dense"))  # fmt: skip
     assert not dense.stable and np.max(np.abs(dense.multipliers)) > 1.0 + 1e-4
     assert branch.stable[0] and branch.stable[-1]
+
+
+def test_the_arnoldi_multipliers_branch_crosses_the_50_Nm_fold_pair():
+    """``multipliers = "arnoldi"`` through the benchmark's fold pair at 50 N m (19 631 and
+    19 687 rpm on its default branch, which has the recycled multipliers). Until 2026-12-21
+    the corrector's model also learned ARPACK's products, and as GMRES's preconditioner it made
+    the tangents stall: this run stopped at ds_min at 19 660 rpm after 52 points, no fold
+    found. The folds come from the tangent, the stability from ARPACK here: the points between
+    the folds must be its unstable ones. About 7 s."""
+    of = partial(system_at, torque=50.0)
+    opts = ContinuationOptions(dp_max=0.2, ds=0.02, max_points=200, multipliers="arnoldi",
+                               shooting=ShootingOptions(jacobian="krylov", settle_periods=SETTLE, krylov_tol=KRYLOV_TOL,
+                                                        min_samples=64))  # fmt: skip
+    branch = continue_orbits(of, rpm(19400.0), rpm(19900.0), parameter="input_speed", options=opts)
+    assert branch.complete and branch.ds.attrs["end"] == "p1"
+    folds = sorted(b["parameter"] * 30 / math.pi for b in branch.bifurcations("fold"))
+    assert len(folds) == 2
+    np.testing.assert_allclose(folds, [19631.0, 19687.0], atol=3.0)
+    s = branch.ds["arclength"].values
+    fs = sorted(b["arclength"] for b in branch.bifurcations("fold"))
+    inside = (s > fs[0]) & (s < fs[1])
+    assert inside.any() and not branch.stable[inside].any() and branch.stable[~inside].all()

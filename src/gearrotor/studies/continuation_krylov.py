@@ -18,11 +18,10 @@ With ``shooting.jacobian = "krylov"`` (or ``"auto"`` on a large state, see
   checked (``stability_every``): from the recycled model, made exact on its dominant
   eigenvectors by a few products (:mod:`gearrotor.analysis.floquet_recycling`, the default
   ``multipliers = "recycled"``), or by Arnoldi from scratch (``"arnoldi"``);
-- the products of every solve update a dense approximation of M (with the recycled
-  multipliers it starts as the dense M at the start of the first orbit's Newton iteration,
-  :func:`seed_model`, or of the first point where the branch is resumed or given its first
-  orbit; from 0 with ``"arnoldi"``, whose products at the first point teach it first;
-  multi-secant updates,
+- the products of every solve update a dense approximation of M (it starts as the dense M at
+  the start of the first orbit's Newton iteration, :func:`seed_model`, or, with the recycled
+  multipliers, of the first point where the branch is resumed or given its first orbit;
+  multi-secant updates; ARPACK's products are left out,
   :func:`~gearrotor.analysis.krylov.secant_update`) that preconditions GMRES: the spectrum of
   a short period has no gap (at 20 000 rpm on the paper preset the 21st multiplier by
   modulus is 0.83, the 41st 0.70), so unpreconditioned GMRES needs tens of products per
@@ -216,17 +215,17 @@ def multipliers(pt: KrylovPoint, opts, index: int = 0) -> tuple[np.ndarray, np.n
     """(nontrivial, trivial) leading Floquet multipliers at ``pt``, the point number ``index``
     of the branch.
 
-    ``opts.multipliers = "recycled"`` (default): the model of M starts from a dense M by
-    forward differences (fewer products than Arnoldi from scratch needs on the paper preset's
-    spectrum without a gap): the one at the start of the first orbit's Newton iteration
-    (:func:`seed_model`), else, at the first point, that point's (n products); then at every
-    point, the first included, by
+    Both models of M start from a dense M by forward differences (fewer products than
+    Arnoldi from scratch needs on the paper preset's spectrum without a gap): the one at the
+    start of the first orbit's Newton iteration (:func:`seed_model`), else, at the first point,
+    that point's (n products). ``opts.multipliers = "recycled"`` (default): at every point, the
+    first included, by
     :func:`~gearrotor.analysis.floquet_recycling.recycled_multipliers` on the model; where that
     does not converge, and at every ``multiplier_restart_every``-th point, by Arnoldi from
     scratch. ``"arnoldi"``: by
     :func:`~gearrotor.analysis.krylov.arnoldi_multipliers` (to :data:`ARNOLDI_TOL`, from the
     uniform start vector: started from the last point's leading eigenvector, ARPACK missed a
-    leading pair of the clustered spectrum) at every point; its products then update the
+    leading pair of the clustered spectrum) at every point; its products update neither
     model. The period integrations are added to ``prob.stability_periods``; with
     ``opts.multiplier_check`` the leading multipliers of the point's dense monodromy (one
     forward difference per unknown, on products of their own, not counted and not recycled)
@@ -253,11 +252,11 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
     if method == "recycled" and every and index % every == 0 and index > 0:
         method = "arnoldi"
     residual, done = math.nan, False
+    if not getattr(prob, "model_exact", False):  # no seed: the first point's M itself, column by column
+        seed_model(prob, pt.op.dense())
+        pt.pairs.extend(pt.op.log)
+        pt.op.log.clear()
     if method == "recycled":
-        if not getattr(prob, "model_exact", False):  # no seed: the first point's M itself, column by column
-            seed_model(prob, pt.op.dense())
-            pt.pairs.extend(pt.op.log)
-            pt.op.log.clear()
         # the spectral model: updated only with its own products at converged points, not
         # with the tangent's GMRES products there (nearly dependent, each with the noise of a
         # difference, they slowed its iteration: 1430 -> 1091 periods on the benchmark of
@@ -275,10 +274,14 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
             prob.Mspec, residual, done = Mh, info.residual, True
     if not done:
         mu, triv = arnoldi_multipliers(pt.op, y, k, ARNOLDI_TOL)
-        pt.recycle()
-        # the spectral model does not learn ARPACK's products: fitted to them (many, nearly
-        # dependent, each with the noise of a difference) it went wrong off their span, and the
-        # next point's recycled multipliers were off by 7e-5 (the Meissner pair)
+        pt.pairs.extend(pt.op.log)
+        pt.op.log.clear()
+        # neither model learns ARPACK's products: fitted to them (many, nearly dependent, each
+        # with the noise of a difference) the spectral model went wrong off their span (the next
+        # point's recycled multipliers off by 7e-5, the Meissner pair), and the corrector's, as
+        # GMRES's preconditioner, made the tangents stall at residuals of 1e-2 to 1e-1: with
+        # multipliers = "arnoldi" the benchmark's branch stopped at ds_min at 19 655 rpm, and
+        # without them it covers the range (40 points, the folds of the recycled branch)
     prob.stability_periods = getattr(prob, "stability_periods", 0) + pt.op.stats.products - before
     prob.multiplier_residual = residual
     prob.check_mu = None

@@ -370,12 +370,12 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     steps = int(math.ceil(steps * periods / opts.shooting.segments) * opts.shooting.segments)
     resume = _load_checkpoint(checkpoint)
     if orbit is None and resume is None:
-        # the first point's multipliers come from the continuation (multipliers(), below); with
-        # the recycled ones, from the monodromy at the start of the orbit's Newton iteration
+        # the first point's multipliers come from the continuation (multipliers(), below); the
+        # models of M start from the monodromy at the start of the orbit's Newton iteration
         orbit = find_periodic_orbit(sys0, y0=y0, options=opts.shooting, multipliers=False,
                                     flow=FlowMap(sys0, steps=steps, periods=periods,
                                                  mesh=opts.shooting.mesh, locate_contacts=opts.shooting.contacts),
-                                    start_monodromy=opts.multipliers == "recycled")  # fmt: skip
+                                    start_monodromy=True)  # fmt: skip
     if resume is not None:
         orbit = _orbit_from(resume, system_of, steps, opts, periods)
     prob = _Problem(system_of, p0, p1, orbit, opts, steps, periods)
