@@ -19,9 +19,9 @@ With ``shooting.jacobian = "krylov"`` (or ``"auto"`` on a large state, see
   eigenvectors by a few products (:mod:`gearrotor.analysis.floquet_recycling`, the default
   ``multipliers = "recycled"``), or by Arnoldi from scratch (``"arnoldi"``);
 - the products of every solve update a dense approximation of M (it starts as the dense M at
-  the start of the first orbit's Newton iteration, :func:`seed_model`, or, with the recycled
-  multipliers, of the first point where the branch is resumed or given its first orbit;
-  multi-secant updates; ARPACK's products are left out,
+  the start of the first orbit's Newton iteration, :func:`seed_model`, or of the first point
+  where the branch is resumed or given its first orbit; multi-secant updates; ARPACK's
+  products are left out,
   :func:`~gearrotor.analysis.krylov.secant_update`) that preconditions GMRES: the spectrum of
   a short period has no gap (at 20 000 rpm on the paper preset the 21st multiplier by
   modulus is 0.83, the 41st 0.70), so unpreconditioned GMRES needs tens of products per
