@@ -1,4 +1,4 @@
-"""Branches of periodic orbits (:class:`~gearrotor.studies.periodic_continuation.Branch`).
+"""Branches of periodic orbits (:class:`~gearrotor.studies.branch.Branch`).
 
 Built on :class:`matplotlib.figure.Figure` directly, like :mod:`gearrotor.plot.sweeps`; pass
 ``ax`` to draw into existing axes (``ax.figure.savefig(...)`` writes the figure).

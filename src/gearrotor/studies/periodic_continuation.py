@@ -22,7 +22,9 @@ held to half ``max_turn`` over the tangent's last turn, so that the next point t
 half the limit; the step lies between ``ds_min`` and ``ds_max`` and is cut so that no step
 changes the parameter by more than ``dp_max`` of the range.
 
-Every point carries its Floquet multipliers and stability. Between two points:
+Every point carries its Floquet multipliers and stability. Between two points
+(:mod:`gearrotor.studies.bifurcations`; the result, :class:`~gearrotor.studies.branch.Branch`,
+and the checkpoint file in :mod:`gearrotor.studies.branch`):
 
 - fold (saddle-node, turning point): the parameter's tangent changes sign; located at the
   vertex of the parabola p(s) through the three points around it;
@@ -44,23 +46,18 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field, replace
-from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Sequence
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from ..analysis.base import AnalysisResult
 from ..analysis.periodic import (FlowMap, PeriodicOrbit, ShootingOptions, _Shooting, find_periodic_orbit,
                                  floquet_multipliers, jacobian_method, monodromy_from)  # fmt: skip
 from ..errors import ConfigError, SimulationError
+from .bifurcations import LABELS, detect
+from .branch import END_REASONS, Branch, BranchStoppedWarning, _branch, _load_checkpoint, _mark_end, _save_checkpoint
 
 if TYPE_CHECKING:  # pragma: no cover
-    import pandas as pd
-
     from ..model.system import System
-
-#: Bifurcation labels.
-LABELS = ("fold", "period_doubling", "neimark_sacker")
 
 
 @dataclass(frozen=True)
@@ -160,84 +157,6 @@ class ContinuationOptions:
                 raise ConfigError(f"continuation.{key}", f"expected a positive number, got {v!r}")
         if not self.ds_min <= self.ds <= self.ds_max:
             raise ConfigError("continuation.ds", "expected ds_min <= ds <= ds_max")
-
-
-# ---------------------------------------------------------------------- the result
-class Branch(AnalysisResult):
-    """A branch of periodic orbits: parameter, norm, metrics, multipliers, stability, bifurcations.
-
-    ``ds`` has the dimension ``point`` (the continuation points in order) with ``parameter``,
-    ``arclength``, ``norm``, the metrics, ``stable``, ``spectral_radius``, ``multiplier_re`` /
-    ``multiplier_im`` (dimension ``multiplier``) and ``y0``; and the dimension ``bifurcation``
-    with ``bif_label``, ``bif_parameter``, ``bif_arclength`` and the metrics there
-    (``bif_<metric>``).
-    """
-
-    kind = "periodic_branch"
-    plotter = "periodic_branch"
-
-    @property
-    def parameter(self) -> np.ndarray:
-        return self.ds["parameter"].values
-
-    def metric(self, name: str) -> np.ndarray:
-        return self.ds[name].values
-
-    @property
-    def stable(self) -> np.ndarray:
-        return self.ds["stable"].values.astype(bool)
-
-    @property
-    def complete(self) -> bool:
-        """Whether the branch left the parameter range (past its end, or turned back past its
-        start) rather than stopping inside it (``ds.attrs["end"]``, :data:`END_REASONS`; a
-        branch saved without it counts as complete)."""
-        return self.ds.attrs.get("end", "p1") in ("p1", "p0")
-
-    def bifurcations(self, label: str | None = None) -> list[dict]:
-        """The detected bifurcations (dicts: label, parameter, arclength, metrics), in order."""
-        out = []
-        if "bifurcation" not in self.ds.dims:
-            return out
-        names = [v for v in self.ds.data_vars if v.startswith("bif_")]
-        for i in range(self.ds.sizes["bifurcation"]):
-            d = {k[4:]: self.ds[k].values[i].item() for k in names}
-            if label is None or d["label"] == label:
-                out.append(d)
-        return out
-
-    def to_dataframe(self) -> "pd.DataFrame":
-        """One row per point: parameter, arclength, norm, the metrics, stability, spectral radius."""
-        keep = [v for v in self.ds.data_vars if self.ds[v].dims == ("point",)]
-        return self.ds[keep].to_dataframe()
-
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write the branch to netCDF (atomically) and its table beside it as CSV (same stem)."""
-        from ..results.io import write_netcdf
-
-        path = Path(path)
-        ds = self.ds.copy()
-        for v in list(ds.data_vars):
-            if ds[v].dtype == bool:
-                ds[v] = ds[v].astype("int8")
-        write_netcdf(ds, path)
-        self.to_csv(path.with_suffix(".csv"))
-        return path
-
-    def to_csv(self, path: str | os.PathLike) -> Path:
-        from ..results.io import atomic_path
-
-        path = Path(path)
-        with atomic_path(path) as tmp:
-            self.to_dataframe().to_csv(tmp)
-        return path
-
-    def plot(self, metric: str = "dte_p2p", ax=None, scale: float = 1.0, **kwargs):
-        """The branch: ``metric`` (times ``scale``) against the parameter; stable solid, unstable
-        dashed, bifurcations marked (fold o, period doubling s, Neimark-Sacker ^)."""
-        from ..plot.periodic import plot_branch
-
-        return plot_branch(self, metric=metric, ax=ax, scale=scale, **kwargs)
 
 
 # ---------------------------------------------------------------------- continuation
@@ -513,36 +432,6 @@ def _growth(costly: int, turn: float, opts: ContinuationOptions) -> float:
     return max(min(grow, 0.5 * opts.max_turn / max(turn, 1e-12)), 0.5)
 
 
-class BranchStoppedWarning(UserWarning):
-    """A continuation ended before its branch left the parameter range (:attr:`Branch.complete`)."""
-
-
-#: Why a branch ends (``Branch.ds.attrs["end"]``): it left the range past its end or, having
-#: turned back, past its start (both complete), or it stopped inside the range.
-END_REASONS = {
-    "p1": "left the range past its end",
-    "p0": "turned back and left the range past its start",
-    "ds_min": "stopped inside the range: the corrector failed down to the smallest step ds_min",
-    "max_points": "stopped inside the range: max_points reached",
-}
-
-
-def _mark_end(branch: "Branch", end: str, parameter: str, p0: float, p1: float, opts: ContinuationOptions) -> None:
-    """Record why ``branch`` ends; warn (:class:`BranchStoppedWarning`) where it stopped inside the range."""
-    import warnings
-
-    branch.ds.attrs["end"] = end
-    branch.ds.attrs["end_reason"] = END_REASONS[end]
-    if not branch.complete:
-        p = float(branch.parameter[-1])
-        hint = (f"ds_min = {opts.ds_min:g}: a turning point or a contact change it cannot step over; a smaller "
-                "ds_max or dp_max, or a start from the other end, may pass it") if end == "ds_min" else (
-                f"max_points = {opts.max_points}: raise it")  # fmt: skip
-        warnings.warn(f"continuation in {parameter}: the branch stopped at {parameter} = {p:.6g}, inside the "
-                      f"range {p0:.6g} .. {p1:.6g}, after {branch.ds.sizes['point']} points ({hint}); the branch "
-                      "covers only part of the range", BranchStoppedWarning, stacklevel=3)  # fmt: skip
-
-
 def _krylov_extras(prob: _Problem, record: dict, checked: bool) -> None:
     """The Newton-Krylov point's multiplier diagnostics: the recycled residual bound and,
     with ``multiplier_check``, the multipliers of the point's dense monodromy."""
@@ -654,163 +543,6 @@ def _record(prob: _Problem, u: np.ndarray, blocks, s: float, opts: ContinuationO
     return {"p": p, "s": s, "x": u[:-1].copy(), "y0": y, "mu": mu, "stable": orbit.stable, "checked": True,
             "rho": orbit.spectral_radius, "norm": orbit.orbit_norm(), "period": sh.flow.period,
             "metrics": {k: float(summ[k]) for k in opts.metrics}, "tau_p": math.nan}  # fmt: skip
-
-
-def _counts(mu: np.ndarray, tol: float) -> tuple[int, int]:
-    """(real multipliers below -1, complex multipliers outside the unit circle)."""
-    out = np.abs(mu) > 1.0 + tol
-    real = np.abs(mu.imag) <= 1e-6 * np.maximum(np.abs(mu), 1e-300)
-    return int(np.sum(out & real & (mu.real < 0))), int(np.sum(out & ~real))
-
-
-def detect(records: list[dict], tol: float, metrics: Sequence[str]) -> list[dict]:
-    """Folds, period doublings and Neimark-Sacker points between consecutive records."""
-    out = []
-    tp = [r.get("tau_p", math.nan) for r in records]
-    last = 0 if records and records[0].get("checked", True) else None  # the last record with multipliers
-    for k in range(1, len(records)):
-        if math.isfinite(tp[k - 1]) and math.isfinite(tp[k]) and tp[k - 1] * tp[k] < 0:
-            out.append(_fold(records, k, metrics))
-        if not records[k].get("checked", True):
-            continue
-        if last is None:
-            last = k
-            continue
-        a, b = records[last], records[k]
-        last = k
-        (pa, na), (pb, nb) = _counts(a["mu"], tol), _counts(b["mu"], tol)
-        for label, ca, cb, real in (("period_doubling", pa, pb, True), ("neimark_sacker", na, nb, False)):
-            if ca != cb:
-                f = _crossing(a["mu"], b["mu"], real)
-                out.append(_interp(label, a, b, f, metrics))
-    return sorted(out, key=lambda d: d["arclength"])
-
-
-def _fold(records: list[dict], k: int, metrics) -> dict:
-    """The turning point between records k-1 and k: vertex of the parabola p(s) through three points."""
-    i = min(max(k - 1, 1), len(records) - 2)
-    idx = [i - 1, i, i + 1]
-    s = np.array([records[j]["s"] for j in idx])
-    p = np.array([records[j]["p"] for j in idx])
-    c = np.polyfit(s - s[1], p, 2)
-    if c[0] != 0:
-        sv = -c[1] / (2 * c[0]) + s[1]
-    else:
-        sv = 0.5 * (records[k - 1]["s"] + records[k]["s"])
-    sv = float(np.clip(sv, s[0], s[2]))
-    d = {"label": "fold", "arclength": sv, "parameter": float(np.polyval(c, sv - s[1]))}
-    for m in metrics:
-        y = np.array([records[j]["metrics"][m] for j in idx])
-        d[m] = float(np.polyval(np.polyfit(s - s[1], y, 2), sv - s[1]))
-    return d
-
-
-def _crossing(mua: np.ndarray, mub: np.ndarray, real: bool) -> float:
-    """Fraction in [0, 1] of the step at which the crossing multiplier reaches the unit circle."""
-    def pick(mu):
-        sel = (np.abs(mu.imag) <= 1e-6 * np.abs(mu)) & (mu.real < 0) if real else np.abs(mu.imag) > 1e-6 * np.abs(mu)
-        m = np.abs(mu[sel])
-        return m[np.argmin(np.abs(m - 1.0))] - 1.0 if m.size else math.nan
-
-    fa, fb = pick(mua), pick(mub)
-    if not (math.isfinite(fa) and math.isfinite(fb)) or fa == fb:
-        return 0.5
-    return float(np.clip(fa / (fa - fb), 0.0, 1.0))
-
-
-def _interp(label: str, a: dict, b: dict, f: float, metrics) -> dict:
-    d = {"label": label, "arclength": a["s"] + f * (b["s"] - a["s"]), "parameter": a["p"] + f * (b["p"] - a["p"])}
-    for m in metrics:
-        d[m] = a["metrics"][m] + f * (b["metrics"][m] - a["metrics"][m])
-    return d
-
-
-def _branch(records: list[dict], parameter: str, opts: ContinuationOptions, prob: _Problem) -> Branch:
-    import xarray as xr
-
-    n = len(records)
-    nmu = max(len(r["mu"]) for r in records)
-    mu = np.full((n, nmu), np.nan + 0j)
-    for i, r in enumerate(records):
-        mu[i, : len(r["mu"])] = r["mu"]
-    data = {
-        "parameter": ("point", np.array([r["p"] for r in records]), {"long_name": parameter}),
-        "arclength": ("point", np.array([r["s"] for r in records]), {"units": "1"}),
-        "norm": ("point", np.array([r["norm"] for r in records]), {"units": "1", "long_name": "RMS scaled orbit norm"}),
-        "period": ("point", np.array([r["period"] for r in records]), {"units": "s"}),
-        "stable": ("point", np.array([bool(r["stable"]) for r in records])),
-        "checked": ("point", np.array([bool(r.get("checked", True)) for r in records]),
-                    {"long_name": "Floquet multipliers computed at this point (else stability carried)"}),
-        "spectral_radius": ("point", np.array([r["rho"] for r in records]), {"units": "1"}),
-        "tangent_parameter": ("point", np.array([r.get("tau_p", math.nan) for r in records]), {"units": "1"}),
-        "tangent_turn": ("point", np.array([r.get("turn", math.nan) for r in records]),
-                         {"units": "rad", "long_name": "turn of the tangent from the previous point"}),
-        "multiplier_re": (("point", "multiplier"), mu.real),
-        "multiplier_im": (("point", "multiplier"), mu.imag),
-        "y0": (("point", "state"), np.array([r["y0"] for r in records]), {"long_name": "state [q, qd] at t0 (SI)"}),
-    }
-    for m in opts.metrics:
-        data[m] = ("point", np.array([r["metrics"][m] for r in records]))
-    if prob.krylov:
-        data["multiplier_residual"] = ("point", np.array([r.get("mu_residual", math.nan) for r in records]),
-                                       {"units": "1", "long_name": "bound of the recycled multipliers' Ritz residual"})
-    if any("mu_check" in r for r in records):
-        chk = np.full((n, nmu), np.nan + 0j)
-        for i, r in enumerate(records):
-            m = r.get("mu_check", np.empty(0, complex))[:nmu]
-            chk[i, : len(m)] = m
-        data["multiplier_check_re"] = (("point", "multiplier"), chk.real)
-        data["multiplier_check_im"] = (("point", "multiplier"), chk.imag)
-    bifs = detect(records, opts.shooting.stability_tol, opts.metrics)
-    if bifs:
-        data["bif_label"] = ("bifurcation", np.array([b["label"] for b in bifs], dtype=object).astype(str))
-        data["bif_parameter"] = ("bifurcation", np.array([b["parameter"] for b in bifs]))
-        data["bif_arclength"] = ("bifurcation", np.array([b["arclength"] for b in bifs]))
-        for m in opts.metrics:
-            data[f"bif_{m}"] = ("bifurcation", np.array([b[m] for b in bifs]))
-    ds = xr.Dataset(data, attrs={"parameter": parameter, "t0": prob.t0, "steps_per_period": prob.steps,
-                                 "periods": prob.periods,
-                                 "p0": prob.p0, "width": prob.width})  # fmt: skip
-    ds["scale"] = ("state", prob.D / prob.weight)
-    # what a resumed continuation needs: the unknowns, the last tangent and step
-    ds["x"] = (("point", "unknown"), np.array([r["x"] for r in records]))
-    tau, step = getattr(prob, "last", (np.full(ds.sizes["unknown"] + 1, np.nan), math.nan))
-    ds["last_tangent"] = ("tangent", tau)
-    ds.attrs["ds"] = step
-    return Branch(ds)
-
-
-# ---------------------------------------------------------------------- checkpoints
-def _save_checkpoint(path, records, tau, ds, parameter, prob) -> None:
-    prob.last = (np.asarray(tau), float(ds))
-    if path is None:
-        return
-    _branch(records, parameter, prob.opts, prob).save(path)
-
-
-def _load_checkpoint(path):
-    if path is None or not Path(path).exists():
-        return None
-    import xarray as xr
-
-    with xr.open_dataset(path) as d:
-        d = d.load()
-    mu = d["multiplier_re"].values + 1j * d["multiplier_im"].values
-    metric_names = [v for v in d.data_vars if d[v].dims == ("point",) and v not in (
-        "parameter", "arclength", "norm", "period", "stable", "spectral_radius", "tangent_parameter", "checked",
-        "multiplier_residual", "tangent_turn")]
-    records = []
-    for i in range(d.sizes["point"]):
-        m = mu[i]
-        records.append({"p": float(d["parameter"][i]), "s": float(d["arclength"][i]), "x": d["x"].values[i],
-                        "y0": d["y0"].values[i], "mu": m[np.isfinite(m)], "stable": bool(d["stable"][i]),
-                        "rho": float(d["spectral_radius"][i]), "norm": float(d["norm"][i]),
-                        "period": float(d["period"][i]), "tau_p": float(d["tangent_parameter"][i]),
-                        "checked": bool(d["checked"][i]) if "checked" in d else True,
-                        "turn": float(d["tangent_turn"][i]) if "tangent_turn" in d else math.nan,
-                        "metrics": {k: float(d[k][i]) for k in metric_names}})  # fmt: skip
-    return {"records": records, "tau": d["last_tangent"].values, "ds": d.attrs["ds"], "scale": d["scale"].values,
-            "t0": float(d.attrs["t0"])}
 
 
 def _orbit_from(resume, system_of, steps, opts, periods) -> PeriodicOrbit:
