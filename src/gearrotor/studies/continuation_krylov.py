@@ -10,7 +10,8 @@ With ``shooting.jacobian = "krylov"`` (or ``"auto"`` on a large state, see
 - corrector (:func:`correct`): on [R(x, p); tau . (u - u_pred); phase], quasi-Newton steps
   on the recycled model of the bordered Jacobian [M - I, dR/dp, c; tau^T, 0; b^T, 0] (c the
   unfolding column of the phase, b the phase row; Broyden-updated), and where such a step
-  does not halve the residual a Newton-Krylov step: that system with the period map's
+  does not cut the residual to :data:`QUASI_NEWTON_ACCEPT` of its value a Newton-Krylov
+  step: that system with the period map's
   products by GMRES, the dense corrector's line search;
 - tangent: [M - I, dR/dp, c; b^T, 0; tau_prev^T, 0] t = (0, 0, 1), normalised, by GMRES
   (preconditioned by the model) with the point's own dR/dp (one difference in p);
@@ -109,13 +110,23 @@ def tangent(prob, pt: KrylovPoint, ref: np.ndarray, previous: np.ndarray, opts) 
     return -t if t @ previous < 0 else t
 
 
+#: The factor by which a quasi-Newton step of the corrector must cut the largest residual to be
+#: kept (else a Newton-Krylov step is taken). One costs a period, a Newton-Krylov step about
+#: ten, and the Broyden-updated model's next steps are faster: on the frequency-response
+#: benchmark's ranges (gearrotor.benchmarks.periodic) 0.8 took 110-120 periods off each
+#: against 0.5 (749 -> 630 on the default range's corrector), 0.9 and 0.95 less, with the same
+#: points, folds and sweep differences.
+QUASI_NEWTON_ACCEPT = 0.8
+
+
 def correct(prob, u: np.ndarray, tau: np.ndarray, ds: float, ref: np.ndarray, opts, stats: KrylovStats):
     """Corrector from u + ds tau; returns (u, KrylovPoint, iterations, Newton-Krylov steps
     among them) or None.
 
     Each iteration first tries the quasi-Newton step of the recycled model (the bordered
-    system with Mhat and the last dR/dp, solved densely, no product), kept if it halves the
-    largest residual, the model then Broyden-updated; else a Newton-Krylov step by GMRES on
+    system with Mhat and the last dR/dp, solved densely, no product), kept if it cuts the
+    largest residual to :data:`QUASI_NEWTON_ACCEPT` of its value, the model then
+    Broyden-updated; else a Newton-Krylov step by GMRES on
     the period map's products (preconditioned by the model) with the dense corrector's line
     search. A converged point more than 1.5 ``dp_max`` of the range away in the parameter is
     refused (the corrector's hyperplane may meet a strongly curved branch far from the
@@ -151,7 +162,7 @@ def correct(prob, u: np.ndarray, tau: np.ndarray, ds: float, ref: np.ndarray, op
         # a quasi-Newton step on the recycled model (no product), Broyden-updated
         dv = lu_solve(lu_factor(model_matrix(prob, c, prob.dRdp, rows)), -b)[: u.size]
         bn, en, mn = evaluate(v + dv)
-        if bn is not None and mn < 0.5 * merit:
+        if bn is not None and mn < QUASI_NEWTON_ACCEPT * merit:
             broyden(prob, dv, bn[:nf] - b[:nf])
             v, b, end, merit = v + dv, bn, en, mn
         else:  # a Newton-Krylov step (GMRES preconditioned by the model)
