@@ -214,7 +214,8 @@ def refine_eigen(A: np.ndarray, mu: np.ndarray, Z: np.ndarray, cols, max_factori
 
 def recycled_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, Mhat: np.ndarray,
                          pairs: list[tuple[np.ndarray, np.ndarray]] = (), tol: float = 1e-4, guard: int = 2,
-                         max_products: int | None = None, start: tuple[np.ndarray, np.ndarray] | None = None):  # fmt: skip
+                         max_products: int | None = None,
+                         start: tuple[np.ndarray, np.ndarray] | None = None):  # fmt: skip
     """The ``k`` leading nontrivial Floquet multipliers at ``op``'s point from the recycled model
     ``Mhat`` of M (module docstring).
 

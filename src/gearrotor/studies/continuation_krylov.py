@@ -273,8 +273,8 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
         # difference, they slowed its iteration: 1430 -> 1091 periods on the benchmark of
         # gearrotor.benchmarks.periodic); the eigenpairs of the model that the last point's
         # check left are followed from there
-        mu, triv, Mh, info = recycled_multipliers(pt.op, y, k, prob.Mspec, [], opts.recycle_tol,
-                                                  opts.recycle_guard, start=getattr(prob, "Mspec_eigen", None))  # fmt: skip
+        mu, triv, Mh, info = recycled_multipliers(pt.op, y, k, prob.Mspec, [], opts.recycle_tol, opts.recycle_guard,
+                                                  start=getattr(prob, "Mspec_eigen", None))  # fmt: skip
         # the probes (exact products at the orbit, on the dominant eigenvectors) teach the
         # corrector's model prob.Mhat too, as ARPACK's do below: 873 -> 749 periods of the
         # corrector on the benchmark, the multipliers' unchanged (the branch's points then
