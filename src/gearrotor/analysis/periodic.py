@@ -154,7 +154,7 @@ class FlowMap:
 
         self.system = system.validate()
         asm = assemble(system)  # once: the period's, the reference step's and the simulations'
-        self._assembly = asm
+        self.assembly = asm
         self.period = float(period) if period is not None else periods * forcing_period(system, assembly=asm)
         self.mesh = mesh
         self.locate = locate_switches
@@ -172,7 +172,6 @@ class FlowMap:
         #: the machine-independent cost, ``integrated_steps / steps`` periods
         self.integrated_steps = 0
         self.sim = self._simulation(self.steps, 0)
-        self.assembly = self.sim.assembly
         self.n = self.assembly.n_dof
 
     def _simulation(self, steps: int, per_step: int):
@@ -189,7 +188,7 @@ class FlowMap:
                                      solver=SolverOptions(dt=self.dt, locate_switches=self.locate,
                                                           locate_contacts=self.contacts),
                                      with_velocity=per_step > 0)  # fmt: skip
-            sim = Simulation(self.system, opts, assembly=self._assembly)
+            sim = Simulation(self.system, opts, assembly=self.assembly)
             if self._sims:
                 sim._q0 = next(iter(self._sims.values()))._q0
             self._sims[key] = sim

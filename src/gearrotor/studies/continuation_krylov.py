@@ -80,6 +80,10 @@ class KrylovPoint:
     def recycle(self) -> None:
         """Update the problem's approximation of M with this point's products (secant pairs)."""
         self.prob.Mhat = secant_update(self.prob.Mhat, self.op.log)
+        self.keep_products()
+
+    def keep_products(self) -> None:
+        """Move the products taken since the last call into :attr:`pairs` (no model learns them)."""
         self.pairs.extend(self.op.log)
         self.op.log.clear()
 
@@ -265,8 +269,7 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
     residual, done = math.nan, False
     if not getattr(prob, "model_exact", False):  # no seed: the first point's M itself, column by column
         seed_model(prob, pt.op.dense())
-        pt.pairs.extend(pt.op.log)
-        pt.op.log.clear()
+        pt.keep_products()
     if method == "recycled":
         # the spectral model: updated only with its own products at converged points, not
         # with the tangent's GMRES products there (nearly dependent, each with the noise of a
@@ -276,7 +279,7 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
         mu, triv, Mh, info = recycled_multipliers(pt.op, y, k, prob.Mspec, [], opts.recycle_tol, opts.recycle_guard,
                                                   start=getattr(prob, "Mspec_eigen", None))  # fmt: skip
         # the probes (exact products at the orbit, on the dominant eigenvectors) teach the
-        # corrector's model prob.Mhat too, as ARPACK's do below: 873 -> 749 periods of the
+        # corrector's model prob.Mhat too (ARPACK's, below, do not): 873 -> 749 periods of the
         # corrector on the benchmark, the multipliers' unchanged (the branch's points then
         # depend on stability_every, within the corrector's tolerance)
         pt.recycle()
@@ -285,8 +288,7 @@ def _multipliers(pt: KrylovPoint, opts, index: int) -> tuple[np.ndarray, np.ndar
             prob.Mspec, residual, done = Mh, info.residual, True
     if not done:
         mu, triv = arnoldi_multipliers(pt.op, y, k, ARNOLDI_TOL)
-        pt.pairs.extend(pt.op.log)
-        pt.op.log.clear()
+        pt.keep_products()
         # neither model learns ARPACK's products: fitted to them (many, nearly dependent, each
         # with the noise of a difference) the spectral model went wrong off their span (the next
         # point's recycled multipliers off by 7e-5, the Meissner pair), and the corrector's, as
