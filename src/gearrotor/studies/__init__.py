@@ -6,9 +6,10 @@
 - :mod:`.sweep` (on :mod:`.continuation`): frequency response sweeps up and down, bifurcation
   diagrams;
 - :mod:`.periodic_continuation`: pseudo-arclength continuation of periodic orbits, Floquet
-  stability (``gearrotor continue``, :mod:`.periodic_spec`; the Newton-Krylov path in
-  :mod:`.continuation_krylov`), its result and checkpoint (:mod:`.branch`) and the folds, period
-  doublings and Neimark-Sacker points along it (:mod:`.bifurcations`);
+  stability (``gearrotor continue``, :mod:`.periodic_spec`; its dense and Newton-Krylov
+  predictor-correctors in :mod:`.continuation_dense` and :mod:`.continuation_krylov`), its
+  result and checkpoint (:mod:`.branch`) and the folds, period doublings and Neimark-Sacker
+  points along it (:mod:`.bifurcations`);
 - :mod:`.runup`: run-up / run-down and the waterfall;
 - :mod:`.bow`: bow grids, Monte Carlo over a bow tolerance, the allowable bow;
 - :mod:`.spec`: studies described in TOML (``gearrotor sweep``), on :mod:`.parameters`

@@ -53,6 +53,7 @@ import numpy as np
 from ..analysis.periodic import (FlowMap, PeriodicOrbit, ShootingOptions, _Shooting, find_periodic_orbit,
                                  floquet_multipliers, jacobian_method, monodromy_from)  # fmt: skip
 from ..errors import ConfigError, SimulationError
+from . import continuation_dense as dense
 from .bifurcations import LABELS, detect
 from .branch import END_REASONS, Branch, BranchStoppedWarning, _branch, _load_checkpoint, _mark_end, _save_checkpoint
 
@@ -226,24 +227,6 @@ class _Problem:
         return row, float(row @ (u - ref))
 
 
-@dataclass
-class _Point:
-    u: np.ndarray
-    tau: np.ndarray
-    J: np.ndarray
-    blocks: list
-    s: float
-
-
-def _tangent(J: np.ndarray, row: np.ndarray | None, previous: np.ndarray | None) -> np.ndarray:
-    A = J if row is None else np.vstack([J, row])
-    _, _, vt = np.linalg.svd(A, full_matrices=True)
-    t = vt[-1]
-    if previous is not None and t @ previous < 0:
-        t = -t
-    return t / np.linalg.norm(t)
-
-
 def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float, *, parameter: str = "parameter",
                     options: ContinuationOptions | None = None, orbit: PeriodicOrbit | None = None,
                     y0: np.ndarray | None = None, checkpoint: str | os.PathLike | None = None,
@@ -337,7 +320,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     else:
         J, blocks = prob.jacobian(u)
         row, _ = prob.phase(u, ref)
-        tau = _tangent(J, row, prev_tau)
+        tau = dense.tangent(J, row, prev_tau)
     if prev_tau is None and tau[-1] * sign < 0:
         tau = -tau
     if not records:
@@ -364,7 +347,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
                 ds_eff = dpm / abs(tau[-1])
             else:
                 ds_eff = ds
-            new = nk.correct(prob, u, tau, ds_eff, ref, opts, stats) if prob.krylov else _correct(
+            new = nk.correct(prob, u, tau, ds_eff, ref, opts, stats) if prob.krylov else dense.correct(
                 prob, u, tau, ds_eff, J, ref, opts)
             if new is not None:
                 try:
@@ -375,7 +358,7 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
                         u_new, J_new, blocks_new, its = new
                         costly = its
                         row, _ = prob.phase(u_new, ref)
-                        tau_new = _tangent(J_new, row, tau)
+                        tau_new = dense.tangent(J_new, row, tau)
                     turn = float(np.arccos(np.clip(tau @ tau_new, -1.0, 1.0)))
                     if turn > opts.max_turn and ds_eff / 2 >= opts.ds_min:
                         # the tangent turned too far for one step (the predictor may have crossed
@@ -442,73 +425,6 @@ def _krylov_extras(prob: _Problem, record: dict, checked: bool) -> None:
         record["mu_check"] = np.asarray(prob.check_mu, dtype=complex)
 
 
-def _correct(prob: _Problem, u: np.ndarray, tau: np.ndarray, ds: float, J: np.ndarray, ref: np.ndarray,
-             opts: ContinuationOptions):  # fmt: skip
-    """Corrector from u + ds tau; returns (u, J, blocks, iterations) or None.
-
-    Gauss-Newton with the Jacobian of u (chord) and a backtracking line search on the largest
-    residual; where the line search fails the Jacobian is refreshed at the iterate (once per
-    ``corrector_iter`` iterations). The discrete period map is only piecewise smooth where a
-    contact change moves from one RK4 stage to another, and plain Newton can cycle there.
-    """
-    up = u + ds * tau
-    w = prob.weight
-
-    def evaluate(v):
-        if np.linalg.norm(v - u) > 3.0 * ds + 1e-12:
-            return None, math.inf  # the corrector wandered off
-        try:
-            r = prob.residual(v)
-        except (SimulationError, ConfigError):  # diverged, or a parameter out of the model's range
-            return None, math.inf
-        row, ph = prob.phase(v, ref)
-        extra = [tau @ (v - up)] + ([ph] if row is not None else [])
-        b = np.concatenate([r, extra])
-        if not np.all(np.isfinite(b)):
-            return None, math.inf
-        return b, float(np.max(np.abs(b))) * w
-
-    row, _ = prob.phase(up, ref)
-    v = up.copy()
-    b, merit = evaluate(v)
-    if b is None:
-        return None
-    Jc, fresh_at = J, -1
-    for its in range(1, 2 * opts.corrector_iter + 1):
-        A = np.vstack([Jc, tau[None, :]] + ([row[None, :]] if row is not None else []))
-        dv = np.linalg.lstsq(A, -b, rcond=None)[0]
-        lam, accepted = 1.0, False
-        while lam >= 1.0 / 16:
-            bn, mn = evaluate(v + lam * dv)
-            if bn is not None and mn < (1.0 - 1e-4 * lam) * merit:
-                accepted = True
-                break
-            lam *= 0.5
-        if not accepted:
-            if fresh_at == its - 1:
-                return None
-            try:
-                Jc, _ = prob.jacobian(v)
-            except (SimulationError, ConfigError):
-                return None
-            fresh_at = its
-            continue
-        v, b, merit = v + lam * dv, bn, mn
-        if merit <= opts.tol and lam == 1.0 and np.max(np.abs(dv)) * w <= 1e3 * opts.tol:
-            try:
-                Jn, blocks = prob.jacobian(v)
-            except (SimulationError, ConfigError):
-                return None
-            return v, Jn, blocks, its
-        if its % opts.corrector_iter == 0 and fresh_at < its - 1:
-            try:
-                Jc, _ = prob.jacobian(v)
-            except (SimulationError, ConfigError):
-                return None
-            fresh_at = its
-    return None
-
-
 def _record(prob: _Problem, u: np.ndarray, blocks, s: float, opts: ContinuationOptions) -> dict:
     """The record of point u; ``blocks`` the segment Jacobians (dense) or the (nontrivial,
     trivial) multipliers (Newton-Krylov)."""
@@ -555,4 +471,5 @@ def _orbit_from(resume, system_of, steps, opts, periods) -> PeriodicOrbit:
                          resume["scale"], 0.0, 0, flow)  # fmt: skip
 
 
-__all__ = ["ContinuationOptions", "Branch", "continue_orbits", "detect", "LABELS", "BranchStoppedWarning", "END_REASONS"]
+__all__ = ["ContinuationOptions", "Branch", "continue_orbits", "detect", "LABELS", "BranchStoppedWarning",
+           "END_REASONS"]
