@@ -222,13 +222,13 @@ def newton_krylov(sh, X: np.ndarray, tol: float, max_iter: int, stall_tol: float
                   Mhat: np.ndarray | None = None, end: np.ndarray | None = None):  # fmt: skip
     """Newton on the periodicity residual and the phase condition, the steps by GMRES on the
     bordered system (module docstring), with the dense path's backtracking and convergence
-    tests (:func:`gearrotor.analysis.periodic.newton`). ``Mhat``, an approximation of M (e.g.
+    tests (:func:`gearrotor.analysis.shooting.newton`). ``Mhat``, an approximation of M (e.g.
     the monodromy at the start), preconditions every GMRES solve (:func:`bordered_step`);
     ``end``: the period map at X if already integrated.
 
     Returns (X, end, residual, iterations, stats): ``end`` the period map at X (scaled).
     """
-    from .periodic import backtrack
+    from .shooting import backtrack
 
     stats = stats if stats is not None else KrylovStats()
     row = sh.phase_row()
