@@ -428,7 +428,8 @@ def continue_(study_file, out, no_progress):
     branch = run_continuation_study(spec, out, progress=not no_progress)
     wall = time.perf_counter() - t0
     n = branch.ds.sizes["point"]
-    ended = "" if branch.complete else f"; INCOMPLETE: the branch {branch.ds.attrs['end_reason']}"
+    note = branch.end_note()
+    ended = f"; {note}" if note else ""
     click.echo(f"continuation {spec.name or study_file.stem!r} in {spec.parameter}: {n} points, "
                f"{int(branch.stable.sum())} stable{ended}")  # fmt: skip
     for b in branch.bifurcations():

@@ -136,6 +136,35 @@ def test_continuation_equals_sweep_on_the_stable_branch(branch_and_sweep):
     assert cmp["rms"] <= 5e-3 and cmp["p2p"] <= 5e-3, cmp
 
 
+class _Curve:
+    """A stand-in for a Branch (parameter, stable, metric) or a sweep (directions, values, metric)."""
+
+    def __init__(self, p, rms, stable=None, period=None):
+        self.parameter = self.values = np.asarray(p, dtype=float)
+        self.stable = np.ones(len(p), bool) if stable is None else np.asarray(stable, bool)
+        self._m = {"dte_rms": np.asarray(rms, float), "dte_p2p": 3.0 * np.asarray(rms, float),
+                   "poincare_period": np.ones(len(p)) if period is None else np.asarray(period)}
+        self.directions = ("up",)
+
+    def metric(self, name, direction=None):
+        return self._m[name]
+
+
+def test_compare_takes_the_stable_stretches_of_every_branch():
+    """The benchmark's comparison with two branches (a first that turned back, a second from the
+    end): each sweep step is compared with the stable stretch, of either branch, nearest in value;
+    steps that no stable stretch spans are skipped."""
+    sweep = _Curve([1.0, 2.0, 3.0, 4.0], [1.0, 2.0, 3.0, 4.0])
+    first = _Curve([0.5, 1.5, 2.5, 2.2, 1.0], [0.5, 1.5, 2.5, 9.0, 9.0], stable=[1, 1, 1, 0, 0])
+    second = _Curve([4.5, 3.5, 2.5, 1.8], [4.5 * 1.01, 3.5 * 1.01, 2.5 * 1.01, 1.8 * 1.01])
+    alone = compare(sweep, first)
+    assert alone["compared"] == 2 and alone["skipped"] == 2 and alone["rms"] == pytest.approx(0.0, abs=1e-12)
+    both = compare(sweep, [first, second])
+    assert both["compared"] == 4 and both["skipped"] == 0
+    assert both["rms"] == pytest.approx(0.01) and both["p2p"] == pytest.approx(0.01)  # 3 and 4 from the second
+    assert compare(sweep, [second])["compared"] == 3  # 1.0 lies outside it
+
+
 @pytest.mark.parametrize("k", [0, -1])
 def test_branch_multipliers_equal_dense_at_the_first_and_last_points(branch_and_sweep, k):
     """The first point's come from the model seeded with the monodromy at the start of the

@@ -115,6 +115,34 @@ def test_a_branch_that_stops_inside_the_range_says_so(tmp_path):
     assert not stuck.complete and stuck.ds.attrs["end"] == "ds_min" and stuck.parameter[-1] <= 0.6
 
 
+def test_a_branch_that_turns_back_says_what_it_did_not_reach(tmp_path):
+    """From Omega = 0.7 (between the folds, on the linear branch) towards 0.9 the branch turns
+    back at the upper fold (B5's jump up, 0.730-0.732) and leaves the range past its start on
+    the unstable middle branch: complete as a branch, but 0.731 .. 0.9 holds none of its
+    points. A warning, the saved branch and :meth:`Branch.end_note` name that part; the
+    continuation they point to (from 0.9 towards 0.7) covers it, on the upper branch, with
+    B5's time-integration amplitude there (0.3520 at 0.80, within 0.2 %)."""
+    from gearrotor.analysis import load
+    from gearrotor.studies import BranchTurnedBackWarning
+
+    opts = ContinuationOptions(dp_max=0.03, shooting=ShootingOptions(settle_periods=300))
+    with pytest.warns(BranchTurnedBackWarning, match=r"turned back at Omega = 0\.73\d+ and left the range past its "
+                                                     r"start 0\.7: none of its points lies in 0\.73\d+ \.\. 0\.9"):
+        back = continue_orbits(ks_of_omega, 0.7, 0.9, parameter="Omega", options=opts)
+    assert back.complete and back.ds.attrs["end"] == "p0" and back.parameter[-1] < 0.7
+    far, end = back.ds.attrs["unreached"]
+    assert far == pytest.approx(back.parameter.max()) and abs(far - 0.731) <= 0.003 and end == 0.9
+    assert not back.stable[-3:].any()  # it left on the middle branch
+    assert back.end_note().startswith(f"the branch turned back and left the range past its start: {far:.6g} .. 0.9 "
+                                      "NOT REACHED")
+    assert load(back.save(tmp_path / "back.nc")).end_note() == back.end_note()
+    other = continue_orbits(ks_of_omega, 0.9, 0.7, parameter="Omega", options=opts)
+    assert other.ds.attrs["end"] == "p1" and other.end_note() == ""
+    assert other.parameter.min() <= 0.7 and other.stable.all()  # the upper branch over the whole unreached part
+    orbit = _orbit_at(other, 0.80, upper=True)
+    assert orbit.stable and orbit.summary()["dte_p2p"] / 2 / B0 == pytest.approx(0.3520, rel=2e-3)
+
+
 def test_rerunning_a_finished_branch_changes_nothing(branch, tmp_path):
     """A checkpointed branch that has left its range is resumed as it is: no point is added past
     the end, and it is still complete."""

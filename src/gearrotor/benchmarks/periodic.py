@@ -11,7 +11,10 @@ mesh loses contact (``separated_fraction`` > 0 on the curve):
     Newton-Krylov shooting, the Floquet multipliers at every point from the recycled model of
     the monodromy, :mod:`gearrotor.analysis.floquet_recycling`) over the same range, its parameter step at
     most the sweep's speed spacing (``dp_max``), the orbits sampled as the sweep samples
-    (64 per mesh period).
+    (64 per mesh period). Where the branch turns back and leaves the range past its start
+    (:class:`~gearrotor.studies.BranchTurnedBackWarning`: the rest of the range holds none of
+    its points), a second continuation from the end of the range towards its start covers
+    the rest; the costs are those of both.
 
 Accuracy: at every sweep speed and direction whose steady state is period-1 (the sweep's own
 Poincaré criterion), the DTE RMS and peak-to-peak of the stable branch, interpolated at that
@@ -112,50 +115,63 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
                                                          krylov_multipliers=count, min_samples=sopts.samples_per_period))  # fmt: skip
     import warnings
 
-    from ..studies.periodic_continuation import BranchStoppedWarning
+    from ..studies.periodic_continuation import BranchStoppedWarning, BranchTurnedBackWarning
 
     t = time.perf_counter()
     with warnings.catch_warnings():  # an incomplete branch is reported below, its ratios refused
         warnings.simplefilter("ignore", BranchStoppedWarning)
+        warnings.simplefilter("ignore", BranchTurnedBackWarning)
         branch = continue_orbits(of, float(speeds[0]), float(speeds[-1]), parameter="input_speed", options=copts)
+        branches = [branch]
+        if branch.ds.attrs["end"] == "p0":  # turned back short of the end: the rest from the other end
+            branches.append(continue_orbits(of, float(speeds[-1]), float(speeds[0]), parameter="input_speed",
+                                            options=copts))  # fmt: skip
     cont_wall = time.perf_counter() - t
-    cont_periods = float(branch.ds.attrs["integrated_periods"])
-    stab_periods = float(branch.ds.attrs.get("stability_periods", 0.0))
+    cont_periods = sum(float(b.ds.attrs["integrated_periods"]) for b in branches)
+    stab_periods = sum(float(b.ds.attrs.get("stability_periods", 0.0)) for b in branches)
 
-    cmp = compare(sweep, branch)
-    # a branch that stopped inside the range, or turned back out of it past its start, does
-    # not cover what the sweep covers: its costs compare nothing
-    covers = branch.ds.attrs["end"] == "p1"
+    cmp = compare(sweep, branches)
+    # the branches cover what the sweep covers where the first left the range past its end,
+    # or turned back and the second (from the end) came back past the first's farthest point;
+    # a branch that stopped inside the range covers less: its costs compare nothing
+    covers = branch.ds.attrs["end"] == "p1" or (
+        len(branches) == 2 and branches[1].complete and np.min(branches[1].parameter) <= np.max(branch.parameter))
     whole = 1.0 if covers else math.nan
+    end = branch.ds.attrs["end_reason"]
+    if len(branches) == 2:
+        end = (f"turned back at {np.max(branch.parameter) * 30 / math.pi:.0f} rpm and left the range past its start; "
+               f"the continuation from the end {branches[1].ds.attrs['end_reason']}")  # fmt: skip
     diff = math.nan
     if check:
-        z = branch.ds["multiplier_re"].values + 1j * branch.ds["multiplier_im"].values
-        zc = branch.ds["multiplier_check_re"].values + 1j * branch.ds["multiplier_check_im"].values
         diff = 0.0
-        for a, b in zip(z, zc):
-            a, b = a[np.isfinite(a)], b[np.isfinite(b)]
-            # ours inside the check's set: a multiplier whose modulus ties with the check's
-            # smallest kept one (within 1e-4) may rank just outside it (at 20 860 rpm, 60 N m,
-            # the fourth pair -0.8853 +- 0.4110i, modulus 0.97606, against -0.1400 +- 0.9660i,
-            # 0.97609: both are eigenvalues of the dense monodromy)
-            a = a[np.abs(a) > np.min(np.abs(b)) + 1e-4] if b.size else a
-            if a.size and b.size:
-                diff = max(diff, max(float(np.min(np.abs(b - m))) for m in a))
+        for b_ in branches:
+            z = b_.ds["multiplier_re"].values + 1j * b_.ds["multiplier_im"].values
+            zc = b_.ds["multiplier_check_re"].values + 1j * b_.ds["multiplier_check_im"].values
+            for a, b in zip(z, zc):
+                a, b = a[np.isfinite(a)], b[np.isfinite(b)]
+                # ours inside the check's set: a multiplier whose modulus ties with the check's
+                # smallest kept one (within 1e-4) may rank just outside it (at 20 860 rpm, 60 N m,
+                # the fourth pair -0.8853 +- 0.4110i, modulus 0.97606, against -0.1400 +- 0.9660i,
+                # 0.97609: both are eigenvalues of the dense monodromy)
+                a = a[np.abs(a) > np.min(np.abs(b)) + 1e-4] if b.size else a
+                if a.size and b.size:
+                    diff = max(diff, max(float(np.min(np.abs(b - m))) for m in a))
     return {
         "torque_Nm": torque, "rpm": [lo, hi], "speeds": n,
         "sweep": {"wall_s": sweep_wall, "periods": float(sweep_periods),
                   "settle_periods": sopts.settle_periods, "record_periods": sopts.record_periods},
-        "continuation": {"wall_s": cont_wall, "periods": cont_periods, "points": int(branch.ds.sizes["point"]),
-                         "folds": len(branch.bifurcations("fold")),
-                         "unstable_points": int(np.sum(~branch.stable)),
+        "continuation": {"wall_s": cont_wall, "periods": cont_periods, "branches": len(branches),
+                         "points": sum(int(b.ds.sizes["point"]) for b in branches),
+                         "folds": sum(len(b.bifurcations("fold")) for b in branches),
+                         "unstable_points": sum(int(np.sum(~b.stable)) for b in branches),
                          "complete": covers,
-                         "end": branch.ds.attrs["end_reason"], "last_rpm": float(branch.parameter[-1] * 30 / math.pi)},
+                         "end": end, "last_rpm": float(branches[-1].parameter[-1] * 30 / math.pi)},
         "ratio_periods": whole * sweep_periods / cont_periods, "ratio_wall": whole * sweep_wall / cont_wall,
         "stability_periods": stab_periods,
         "ratio_periods_curve": whole * sweep_periods / (cont_periods - stab_periods),
         "stability_every": copts.stability_every, "multipliers": multipliers, "multiplier_max_diff": diff,
-        "multiplier_checked_points": int(np.sum(branch.ds["checked"].values)),
-        "max_separated_fraction": float(np.nanmax(branch.metric("separated_fraction"))),
+        "multiplier_checked_points": sum(int(np.sum(b.ds["checked"].values)) for b in branches),
+        "max_separated_fraction": max(float(np.nanmax(b.metric("separated_fraction"))) for b in branches),
         "max_separated_fraction_sweep": float(np.nanmax(sweep.ds["separated_fraction"].values)),
         "compared": cmp["compared"], "rms_max_rel_diff": cmp["rms"], "p2p_max_rel_diff": cmp["p2p"],
         "not_compared": cmp["skipped"],
@@ -163,15 +179,18 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
                    "sweep_up_dte_rms": list(sweep.metric("dte_rms", "up")),
                    "sweep_down_dte_rms": list(sweep.metric("dte_rms", "down")),
                    "branch_speed_rpm": list(branch.parameter * 30 / math.pi),
-                   "branch_dte_rms": list(branch.metric("dte_rms")), "branch_stable": [bool(b) for b in branch.stable]},
+                   "branch_dte_rms": list(branch.metric("dte_rms")), "branch_stable": [bool(b) for b in branch.stable],
+                   "branches": [{"speed_rpm": list(b.parameter * 30 / math.pi), "dte_rms": list(b.metric("dte_rms")),
+                                 "stable": [bool(v) for v in b.stable]} for b in branches]},
     }  # fmt: skip
 
 
-def compare(sweep, branch) -> dict:
+def compare(sweep, branches) -> dict:
     """Largest relative differences of the DTE RMS and p2p between the sweep's period-1 steps
-    and the branch's stable stretches at the same speeds (module docstring)."""
-    p = branch.parameter
-    st = branch.stable
+    and the stable stretches of the branch (or of any of a sequence of branches) at the same
+    speeds (module docstring)."""
+    if not isinstance(branches, (list, tuple)):
+        branches = [branches]
     out = {"rms": 0.0, "p2p": 0.0, "compared": 0, "skipped": 0}
     for d in sweep.directions:
         per = sweep.metric("poincare_period", d)
@@ -180,13 +199,15 @@ def compare(sweep, branch) -> dict:
                 out["skipped"] += 1
                 continue
             best = None
-            for k in range(len(p) - 1):  # stable stretches of the branch that span w
-                if not (st[k] and st[k + 1]) or not min(p[k], p[k + 1]) <= w <= max(p[k], p[k + 1]):
-                    continue
-                vals = {m: _local_cubic(p, branch.metric(m), st, k, w) for m in ("dte_rms", "dte_p2p")}
-                dev = abs(vals["dte_rms"] / sweep.metric("dte_rms", d)[i] - 1)
-                if best is None or dev < best[0]:
-                    best = (dev, abs(vals["dte_p2p"] / sweep.metric("dte_p2p", d)[i] - 1))
+            for branch in branches:
+                p, st = branch.parameter, branch.stable
+                for k in range(len(p) - 1):  # stable stretches of the branch that span w
+                    if not (st[k] and st[k + 1]) or not min(p[k], p[k + 1]) <= w <= max(p[k], p[k + 1]):
+                        continue
+                    vals = {m: _local_cubic(p, branch.metric(m), st, k, w) for m in ("dte_rms", "dte_p2p")}
+                    dev = abs(vals["dte_rms"] / sweep.metric("dte_rms", d)[i] - 1)
+                    if best is None or dev < best[0]:
+                        best = (dev, abs(vals["dte_p2p"] / sweep.metric("dte_p2p", d)[i] - 1))
             if best is None:
                 out["skipped"] += 1
                 continue
@@ -221,7 +242,8 @@ def report(res: dict) -> str:
                 f"{c['periods']:.0f} periods; no cost ratio (the sweep covers the whole range)")  # fmt: skip
     return (f"frequency response, paper preset at {res['torque_Nm']:g} N m, {res['rpm'][0]:g}-{res['rpm'][1]:g} rpm, "
             f"{res['speeds']} speeds: sweep up+down {s['periods']:.0f} mesh periods, {s['wall_s']:.1f} s; "
-            f"continuation {c['points']} points ({c['folds']} folds, {c['unstable_points']} unstable) "
+            f"continuation {c['points']} points ({c['folds']} folds, {c['unstable_points']} unstable"
+            + (f"; two branches: the first {c['end']}" if c.get("branches", 1) > 1 else "") + ") "
             f"{c['periods']:.0f} periods ({res['stability_periods']:.0f} of them for the {res['multipliers']} "
             f"multipliers at {res['multiplier_checked_points']} of the points), {c['wall_s']:.1f} s; "
             f"ratio {res['ratio_periods']:.1f}x in periods ({res['ratio_periods_curve']:.1f}x without the multipliers), "

@@ -51,6 +51,19 @@ class Branch(AnalysisResult):
         branch saved without it counts as complete)."""
         return self.ds.attrs.get("end", "p1") in ("p1", "p0")
 
+    def end_note(self) -> str:
+        """"" where the branch left the range past its end; else what a reader of its plot must
+        know: that it stopped inside the range (``INCOMPLETE`` and why), or that it turned back
+        and left past its start with the part of the range it did not reach (``NOT REACHED``)."""
+        end = self.ds.attrs.get("end", "p1")
+        if not self.complete:
+            return f"INCOMPLETE: the branch {self.ds.attrs['end_reason']}"
+        if end == "p0" and "unreached" in self.ds.attrs:
+            a, b = (float(v) for v in np.atleast_1d(self.ds.attrs["unreached"]))
+            return (f"the branch turned back and left the range past its start: {a:.6g} .. {b:.6g} NOT REACHED "
+                    f"(its orbits lie on other branches: continue from {b:.6g} to reach them)")  # fmt: skip
+        return ""
+
     def bifurcations(self, label: str | None = None) -> list[dict]:
         """The detected bifurcations (dicts: label, parameter, arclength, metrics), in order."""
         out = []
@@ -101,6 +114,12 @@ class BranchStoppedWarning(UserWarning):
     """A continuation ended before its branch left the parameter range (:attr:`Branch.complete`)."""
 
 
+class BranchTurnedBackWarning(UserWarning):
+    """A branch turned back and left the range past its start: complete as a branch, but the
+    part of the range beyond its farthest point holds none of its points (the orbits there
+    lie on other branches, which a continuation started from the end of the range reaches)."""
+
+
 #: Why a branch ends (``Branch.ds.attrs["end"]``): it left the range past its end or, having
 #: turned back, past its start (both complete), or it stopped inside the range.
 END_REASONS = {
@@ -112,11 +131,19 @@ END_REASONS = {
 
 
 def _mark_end(branch: "Branch", end: str, parameter: str, p0: float, p1: float, opts: "ContinuationOptions") -> None:
-    """Record why ``branch`` ends; warn (:class:`BranchStoppedWarning`) where it stopped inside the range."""
+    """Record why ``branch`` ends; warn (:class:`BranchStoppedWarning`) where it stopped inside
+    the range, and (:class:`BranchTurnedBackWarning`) where it turned back short of ``p1``."""
     import warnings
 
     branch.ds.attrs["end"] = end
     branch.ds.attrs["end_reason"] = END_REASONS[end]
+    if end == "p0":  # it never reached p1 (it would have ended there): the rest of the range is not covered
+        far = unreached(branch, p0, p1)[0]
+        branch.ds.attrs["unreached"] = [far, float(p1)]
+        warnings.warn(f"continuation in {parameter}: the branch turned back at {parameter} = {far:.6g} and left "
+                      f"the range past its start {p0:.6g}: none of its points lies in {far:.6g} .. {p1:.6g}; the "
+                      f"orbits there lie on other branches (a continuation from {p1:.6g} towards {p0:.6g} reaches "
+                      "them)", BranchTurnedBackWarning, stacklevel=3)  # fmt: skip
     if not branch.complete:
         p = float(branch.parameter[-1])
         hint = (f"ds_min = {opts.ds_min:g}: a turning point or a contact change it cannot step over; a smaller "
@@ -125,6 +152,16 @@ def _mark_end(branch: "Branch", end: str, parameter: str, p0: float, p1: float, 
         warnings.warn(f"continuation in {parameter}: the branch stopped at {parameter} = {p:.6g}, inside the "
                       f"range {p0:.6g} .. {p1:.6g}, after {branch.ds.sizes['point']} points ({hint}); the branch "
                       "covers only part of the range", BranchStoppedWarning, stacklevel=3)  # fmt: skip
+
+
+def unreached(branch: "Branch", p0: float, p1: float) -> tuple[float, float]:
+    """The part (from, to) of the range p0 .. p1 beyond the branch's farthest point towards
+    ``p1`` (from == to == p1 where it reached p1)."""
+    p = np.asarray(branch.parameter, dtype=float)
+    far = float(np.max(p) if p1 >= p0 else np.min(p))
+    if (p1 - far) * (p1 - p0) <= 0:  # at or past p1
+        return float(p1), float(p1)
+    return far, float(p1)
 
 
 def _branch(records: list[dict], parameter: str, opts: "ContinuationOptions", prob: "_Problem") -> Branch:
@@ -215,4 +252,4 @@ def _load_checkpoint(path):
             "t0": float(d.attrs["t0"])}
 
 
-__all__ = ["Branch", "BranchStoppedWarning", "END_REASONS"]
+__all__ = ["Branch", "BranchStoppedWarning", "BranchTurnedBackWarning", "END_REASONS", "unreached"]

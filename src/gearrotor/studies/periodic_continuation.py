@@ -55,7 +55,7 @@ from ..analysis.periodic import (FlowMap, PeriodicOrbit, ShootingOptions, _Shoot
 from ..errors import ConfigError, SimulationError
 from . import continuation_dense as dense
 from .bifurcations import LABELS, detect
-from .branch import END_REASONS, Branch, BranchStoppedWarning, _branch, _load_checkpoint, _mark_end, _save_checkpoint
+from .branch import END_REASONS, Branch, BranchStoppedWarning, BranchTurnedBackWarning, _branch, _load_checkpoint, _mark_end, _save_checkpoint
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.system import System
@@ -256,6 +256,18 @@ def continue_orbits(system_of: Callable[[float], "System"], p0: float, p1: float
     Returns
     -------
     Branch
+        Its ``ds.attrs["end"]`` says how it ended (:data:`END_REASONS`).
+
+    Warns
+    -----
+    BranchStoppedWarning
+        It stopped inside the range (``ds_min`` or ``max_points``): :attr:`Branch.complete`
+        is false.
+    BranchTurnedBackWarning
+        It turned back and left the range past ``p0`` (complete as a branch): the part of the
+        range beyond its farthest point (``ds.attrs["unreached"]``, :meth:`Branch.end_note`)
+        holds none of its points; a continuation from ``p1`` towards ``p0`` reaches the orbits
+        there.
     """
     opts = options or ContinuationOptions()
     if p1 == p0:
@@ -472,4 +484,4 @@ def _orbit_from(resume, system_of, steps, opts, periods) -> PeriodicOrbit:
 
 
 __all__ = ["ContinuationOptions", "Branch", "continue_orbits", "detect", "LABELS", "BranchStoppedWarning",
-           "END_REASONS"]
+           "BranchTurnedBackWarning", "END_REASONS"]
