@@ -165,8 +165,9 @@ def refine_eigen(A: np.ndarray, mu: np.ndarray, Z: np.ndarray, cols, max_factori
     tol = REFINE_TOL * (float(np.linalg.norm(A, 1)) or 1.0)
     old = mu.copy()
     done: set[int] = set()
-    eye = np.eye(n)
+    diag = np.arange(n) * (n + 1)  # the diagonal of an n x n array, flat
     Ac = A.astype(complex)  # a real matrix times a complex vector: numpy casts the matrix each time
+    lapack = {dt: get_lapack_funcs(("getrf", "getrs"), (M,)) for dt, M in (("real", A), ("complex", Ac))}
     for j in cols:
         if j in done:
             continue
@@ -176,9 +177,10 @@ def refine_eigen(A: np.ndarray, mu: np.ndarray, Z: np.ndarray, cols, max_factori
         z = z / np.linalg.norm(z)
         Aj = A if real else Ac
         ok = float(np.linalg.norm(Aj @ z - m * z)) <= tol
+        getrf, getrs = lapack["real" if real else "complex"]
         for _ in range(max_factorisations if not ok else 0):
-            B = Aj - m * eye
-            getrf, getrs = get_lapack_funcs(("getrf", "getrs"), (B,))
+            B = Aj.copy()
+            B.flat[diag] -= m
             lu, piv, info = getrf(B, overwrite_a=True)
             if info < 0:
                 return None
@@ -289,7 +291,8 @@ def recycled_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, Mhat: np.
         dist = np.linalg.norm(out, axis=0)
         # the reported ones to tol, the mean speed's (a Jordan block under torque) and the guard to GUARD_TOL
         limit = np.full(dist.size, GUARD_TOL)
-        nontrivial = [j for j in range(dist.size) if j != _speed_index(mu, Z, w)]
+        speed = _speed_index(mu, Z, w)
+        nontrivial = [j for j in range(dist.size) if j != speed]
         limit[nontrivial[:k]] = tol
         info.distance = float(np.max(dist[nontrivial[:k]])) if k else 0.0
         if np.all(dist <= limit):
