@@ -1,5 +1,6 @@
 """The forcing period of a system and its period map, the flow over that period by the
-compiled integrator (docs/analyses.md, "Periodic steady states").
+compiled integrator (docs/analyses.md, "Periodic orbits, their continuation and
+stability").
 
 - :func:`forcing_period`: the least common multiple of the mesh periods and of the
   revolutions of the shafts that carry a bow or an eccentricity (one mesh period for a

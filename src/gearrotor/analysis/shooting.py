@@ -1,5 +1,6 @@
 """Shooting for a periodic orbit: its options, the scaled (multiple) shooting residual and
-Jacobian, and the Gauss-Newton iteration (docs/analyses.md, "Periodic steady states").
+Jacobian, and the Gauss-Newton iteration (docs/analyses.md, "Periodic orbits, their
+continuation and stability").
 
 Newton (Gauss-Newton, least squares) solves the periodicity condition y(t0 + T) = y(t0) of
 the period map (:class:`~gearrotor.analysis.period_map.FlowMap`), single or multiple shooting

@@ -55,7 +55,8 @@ from ..analysis.periodic import (FlowMap, PeriodicOrbit, ShootingOptions, _Shoot
 from ..errors import ConfigError, SimulationError
 from . import continuation_dense as dense
 from .bifurcations import LABELS, detect
-from .branch import END_REASONS, Branch, BranchStoppedWarning, BranchTurnedBackWarning, _branch, _load_checkpoint, _mark_end, _save_checkpoint
+from .branch import (END_REASONS, Branch, BranchStoppedWarning, BranchTurnedBackWarning, _branch, _load_checkpoint,
+                     _mark_end, _save_checkpoint)
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.system import System
