@@ -419,22 +419,30 @@ def continue_(study_file, out, no_progress):
     the [continuation] options. Writes DIR/branch.nc, DIR/branch.csv (parameter, norm, metrics,
     stability, spectral radius) and DIR/branch.png (stable solid, unstable dashed, bifurcations
     marked), and prints the bifurcations. DIR/branch.nc is rewritten after every point: a
-    rerun after an interruption resumes from the last one.
+    rerun after an interruption resumes from the last one. With both_ends = true in STUDY.toml,
+    where the branch turns back short of stop (or stops inside the range), the branch from stop
+    towards start goes to DIR/branch_from_end.nc and .csv, drawn in the same figure.
     """
     from .studies.periodic_spec import load_continuation, run_continuation_study
 
     spec = _read(load_continuation, study_file)
     t0 = time.perf_counter()
-    branch = run_continuation_study(spec, out, progress=not no_progress)
+    branches = run_continuation_study(spec, out, progress=not no_progress)
     wall = time.perf_counter() - t0
-    n = branch.ds.sizes["point"]
-    note = branch.end_note()
-    ended = f"; {note}" if note else ""
-    click.echo(f"continuation {spec.name or study_file.stem!r} in {spec.parameter}: {n} points, "
-               f"{int(branch.stable.sum())} stable{ended}")  # fmt: skip
-    for b in branch.bifurcations():
-        click.echo(f"{b['label']} at {spec.parameter} = {b['parameter']:.6g}")
-    click.echo(f"wrote {out}/ (branch.nc, branch.csv, branch.png) in {wall:.1f} s wall time")
+    files = ["branch.nc", "branch.csv"]
+    for i, branch in enumerate(branches):
+        n = branch.ds.sizes["point"]
+        note = branch.end_note()
+        if len(branches) > 1:  # the second branch covers what the first did not reach
+            note = branch.ds.attrs["end_reason"] if i == 0 else note
+            files += ["branch_from_end.nc", "branch_from_end.csv"] if i else []
+        ended = f"; {note}" if note else ""
+        which = "" if len(branches) == 1 else (f" from {spec.start:.6g}", f" from {spec.stop:.6g}")[i]
+        click.echo(f"continuation {spec.name or study_file.stem!r} in {spec.parameter}{which}: {n} points, "
+                   f"{int(branch.stable.sum())} stable{ended}")  # fmt: skip
+        for b in branch.bifurcations():
+            click.echo(f"{b['label']} at {spec.parameter} = {b['parameter']:.6g}")
+    click.echo(f"wrote {out}/ ({', '.join(files + ['branch.png'])}) in {wall:.1f} s wall time")
 
 
 def _register_analyses() -> None:

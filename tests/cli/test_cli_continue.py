@@ -68,3 +68,40 @@ def test_branch_file_loads_in_a_fresh_process(tmp_path):
     code = f"import gearrotor.analysis as a; print(type(a.load({str(out / 'branch.nc')!r})).__name__)"
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.stdout.strip() == "Branch", r.stderr
+
+
+def test_continue_from_both_ends_writes_both_branches_and_resumes(tmp_path):
+    """``both_ends = true``: the branch from start stops inside the range (max_points), so the
+    branch from stop towards start is run too, into branch_from_end.nc/.csv, drawn in the same
+    figure; the part that neither reached is named in a warning; a rerun resumes both."""
+    study = STUDY.replace("[continuation]", "both_ends = true\n\n[continuation]")
+    (tmp_path / "pair.toml").write_text(dumps(small_pair()))
+    (tmp_path / "study.toml").write_text(study.format(n=2))
+    out = tmp_path / "out"
+    r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
+    assert r.exit_code == 0, r.output
+    assert "in mesh[0].damping_ratio from 0.07: 2 points, 2 stable; stopped inside the range" in r.output
+    assert "in mesh[0].damping_ratio from 0.09: 2 points, 2 stable; INCOMPLETE" in r.output
+    assert "from both ends: neither branch reached 0.07" in r.output
+    for f in ("branch.nc", "branch.csv", "branch_from_end.nc", "branch_from_end.csv", "branch.png"):
+        assert (out / f).is_file()
+    first, second = load(out / "branch.nc"), load(out / "branch_from_end.nc")
+    assert first.parameter[0] == 0.07 and np.all(np.diff(first.parameter) > 0)
+    assert second.parameter[0] == 0.09 and np.all(np.diff(second.parameter) < 0)
+    assert first.parameter[-1] < second.parameter[-1]  # the gap the warning names
+    assert list(pd.read_csv(out / "branch_from_end.csv")["parameter"]) == list(second.parameter)
+    (tmp_path / "study.toml").write_text(study.format(n=3))
+    r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
+    assert r.exit_code == 0, r.output
+    again, again2 = load(out / "branch.nc"), load(out / "branch_from_end.nc")
+    assert again.ds.sizes["point"] == again2.ds.sizes["point"] == 3
+    np.testing.assert_array_equal(again.parameter[:2], first.parameter)
+    np.testing.assert_array_equal(again2.parameter[:2], second.parameter)
+
+
+def test_continue_both_ends_must_be_true_or_false(tmp_path):
+    (tmp_path / "pair.toml").write_text(dumps(small_pair()))
+    study = STUDY.replace("[continuation]", 'both_ends = "yes"\n\n[continuation]')
+    (tmp_path / "study.toml").write_text(study.format(n=2))
+    r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(tmp_path / "o")])
+    assert r.exit_code != 0 and "both_ends" in r.output and "expected true or false" in r.output

@@ -136,11 +136,46 @@ def test_a_branch_that_turns_back_says_what_it_did_not_reach(tmp_path):
     assert back.end_note().startswith(f"the branch turned back and left the range past its start: {far:.6g} .. 0.9 "
                                       "NOT REACHED")
     assert load(back.save(tmp_path / "back.nc")).end_note() == back.end_note()
-    other = continue_orbits(ks_of_omega, 0.9, 0.7, parameter="Omega", options=opts)
+    # the remedy, from both ends: the same first branch, then the one from 0.9, no warning left
+    import warnings
+
+    from gearrotor.studies.periodic_continuation import continue_from_both_ends, from_end_path
+
+    ck = tmp_path / "both.nc"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BranchTurnedBackWarning)
+        first, other = continue_from_both_ends(ks_of_omega, 0.7, 0.9, parameter="Omega", options=opts,
+                                               checkpoint=ck)  # fmt: skip
+    np.testing.assert_allclose(first.parameter, back.parameter, rtol=1e-9)
+    assert from_end_path(ck).is_file() and load(from_end_path(ck)).ds.sizes["point"] == other.ds.sizes["point"]
     assert other.ds.attrs["end"] == "p1" and other.end_note() == ""
     assert other.parameter.min() <= 0.7 and other.stable.all()  # the upper branch over the whole unreached part
     orbit = _orbit_at(other, 0.80, upper=True)
     assert orbit.stable and orbit.summary()["dte_p2p"] / 2 / B0 == pytest.approx(0.3520, rel=2e-3)
+
+
+def test_from_both_ends_names_the_part_neither_branch_reached():
+    """No system between Omega = 0.75 and 0.85: from 0.7 the branch turns back at the upper fold
+    (0.731), from 0.9 it stops at ds_min near 0.85; 0.731 .. 0.85 is named. A branch that reaches
+    the end needs no second one."""
+    from gearrotor.errors import ConfigError
+    from gearrotor.studies import BranchStoppedWarning, BranchTurnedBackWarning
+    from gearrotor.studies.periodic_continuation import continue_from_both_ends
+
+    def bounded(Omega: float):
+        if 0.75 < Omega < 0.85:
+            raise ConfigError("Omega", "no system between 0.75 and 0.85")
+        return ks_of_omega(Omega)
+
+    opts = ContinuationOptions(dp_max=0.03, ds_min=1e-3, shooting=ShootingOptions(settle_periods=300))
+    with pytest.warns(BranchStoppedWarning, match=r"stopped at Omega = 0\.8[5-9]"), \
+            pytest.warns(BranchTurnedBackWarning, match=r"from both ends: neither branch reached 0\.73\d* \.\. "
+                                                        r"0\.8[5-9]\d*.*see the warnings of the branch that stopped"):
+        first, second = continue_from_both_ends(bounded, 0.7, 0.9, parameter="Omega", options=opts)
+    assert first.ds.attrs["end"] == "p0" and second.ds.attrs["end"] == "ds_min"
+    assert abs(first.parameter.max() - 0.731) <= 0.003 and 0.85 <= second.parameter.min() <= 0.87
+    opts = ContinuationOptions(dp_max=0.05, shooting=ShootingOptions(settle_periods=300))
+    assert len(continue_from_both_ends(ks_of_omega, 0.8, 0.9, parameter="Omega", options=opts)) == 1
 
 
 def test_rerunning_a_finished_branch_changes_nothing(branch, tmp_path):

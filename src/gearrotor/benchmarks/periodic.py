@@ -11,10 +11,10 @@ mesh loses contact (``separated_fraction`` > 0 on the curve):
     Newton-Krylov shooting, the Floquet multipliers at every point from the recycled model of
     the monodromy, :mod:`gearrotor.analysis.floquet_recycling`) over the same range, its parameter step at
     most the sweep's speed spacing (``dp_max``), the orbits sampled as the sweep samples
-    (64 per mesh period). Where the branch turns back and leaves the range past its start
-    (:class:`~gearrotor.studies.BranchTurnedBackWarning`: the rest of the range holds none of
-    its points), a second continuation from the end of the range towards its start covers
-    the rest; the costs are those of both.
+    (64 per mesh period). Where the branch does not reach the end (it turns back and leaves
+    the range past its start, :class:`~gearrotor.studies.BranchTurnedBackWarning`, or stops
+    inside it), a second continuation from the end towards the start covers the rest
+    (:func:`~gearrotor.studies.continue_from_both_ends`); the costs are those of both.
 
 Accuracy: at every sweep speed and direction whose steady state is period-1 (the sweep's own
 Poincaré criterion), the DTE RMS and peak-to-peak of the stable branch, interpolated at that
@@ -94,7 +94,7 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
     from functools import partial
 
     from ..analysis.periodic import ShootingOptions
-    from ..studies.periodic_continuation import ContinuationOptions, continue_orbits
+    from ..studies.periodic_continuation import ContinuationOptions, continue_from_both_ends
     from ..studies.sweep import SweepOptions, frequency_sweep
     from ..model.elements import rpm
 
@@ -121,11 +121,10 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
     with warnings.catch_warnings():  # an incomplete branch is reported below, its ratios refused
         warnings.simplefilter("ignore", BranchStoppedWarning)
         warnings.simplefilter("ignore", BranchTurnedBackWarning)
-        branch = continue_orbits(of, float(speeds[0]), float(speeds[-1]), parameter="input_speed", options=copts)
-        branches = [branch]
-        if branch.ds.attrs["end"] == "p0":  # turned back short of the end: the rest from the other end
-            branches.append(continue_orbits(of, float(speeds[-1]), float(speeds[0]), parameter="input_speed",
-                                            options=copts))  # fmt: skip
+        # where the branch does not reach the end, the rest from the other end
+        branches = continue_from_both_ends(of, float(speeds[0]), float(speeds[-1]), parameter="input_speed",
+                                           options=copts)  # fmt: skip
+        branch = branches[0]
     cont_wall = time.perf_counter() - t
     cont_periods = sum(float(b.ds.attrs["integrated_periods"]) for b in branches)
     stab_periods = sum(float(b.ds.attrs.get("stability_periods", 0.0)) for b in branches)
@@ -139,8 +138,8 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
     whole = 1.0 if covers else math.nan
     end = branch.ds.attrs["end_reason"]
     if len(branches) == 2:
-        end = (f"turned back at {np.max(branch.parameter) * 30 / math.pi:.0f} rpm and left the range past its start; "
-               f"the continuation from the end {branches[1].ds.attrs['end_reason']}")  # fmt: skip
+        end = (f"{end} (farthest point {np.max(branch.parameter) * 30 / math.pi:.0f} rpm); the continuation from "
+               f"the end {branches[1].ds.attrs['end_reason']}")  # fmt: skip
     diff = math.nan
     if check:
         diff = 0.0

@@ -21,7 +21,7 @@ from .continuation import SweepOptions, continue_state, poincare_points
 from .paper import FIGURES, PAPER_CASES, case_file, case_label, paper_case, run_paper_study
 from .parameters import Normal, Uniform
 from .periodic_continuation import (Branch, BranchStoppedWarning, BranchTurnedBackWarning, ContinuationOptions,
-                                    continue_orbits)
+                                    continue_from_both_ends, continue_orbits)
 from .runner import Case, CaseOutput, Runner, run_cases
 from .runup import RunUp, run_up
 from .spec import GridStudy, StudySpec, load_study, loads_study, run_study
@@ -37,5 +37,6 @@ __all__ = [
     "BifurcationDiagram", "RunUp", "run_up",
     "bow_grid", "BowGrid", "bow_monte_carlo", "MonteCarlo", "BowTolerance", "allowable_bow", "AllowableBow", "with_bow",
     "Branch", "BranchStoppedWarning", "BranchTurnedBackWarning", "ContinuationOptions", "continue_orbits",
+    "continue_from_both_ends",
     "Uniform", "Normal", "StudySpec", "GridStudy", "load_study", "loads_study", "run_study",
 ]  # fmt: skip

@@ -12,6 +12,8 @@ A study file names a base system, the continued parameter, its range and the met
     [set]                                # fixed changes of the base: config path = value
     "mesh[0].backlash" = "20 um"
 
+    both_ends = false                    # also from stop towards start where the branch does not reach stop
+
     [continuation]                       # ContinuationOptions and ShootingOptions (all optional)
     ds = 0.05
     dp_max = 0.02
@@ -21,7 +23,11 @@ A study file names a base system, the continued parameter, its range and the met
 
 The branch is written to DIR/branch.nc and DIR/branch.csv, its figure to DIR/branch.png; the
 continuation checkpoints DIR/branch.nc after every point, and a rerun of the same command
-resumes from the last point.
+resumes from the last point. With ``both_ends = true``, where the branch turns back and leaves
+past ``start`` (or stops inside the range), the branch from ``stop`` towards ``start``
+(:func:`~gearrotor.studies.periodic_continuation.continue_from_both_ends`) is written to
+DIR/branch_from_end.nc and .csv (checkpointed and resumed the same way) and drawn in the same
+figure.
 """
 
 from __future__ import annotations
@@ -35,9 +41,9 @@ from ..analysis.periodic import ShootingOptions
 from ..errors import ConfigError
 from ..results.metrics import METRICS
 from .parameters import apply, base_config, build, si_value
-from .periodic_continuation import Branch, ContinuationOptions, continue_orbits
+from .periodic_continuation import Branch, ContinuationOptions, continue_from_both_ends, continue_orbits, from_end_path
 
-_TOP = {"name", "base", "parameter", "start", "stop", "metrics", "set", "continuation"}
+_TOP = {"name", "base", "parameter", "start", "stop", "metrics", "set", "continuation", "both_ends"}
 _SHOOT = {f.name for f in fields(ShootingOptions)}
 _CONT = {f.name for f in fields(ContinuationOptions)} - {"shooting", "metrics"}
 
@@ -63,6 +69,7 @@ class ContinuationSpec:
     start: float
     stop: float
     options: ContinuationOptions
+    both_ends: bool = False
 
 
 def load_continuation(path: str | Path) -> ContinuationSpec:
@@ -106,22 +113,34 @@ def continuation_from_dict(data: Mapping, base_dir: str | Path = ".") -> Continu
         raise ConfigError(f"continuation.{sorted(bad)[0]}", f"unknown key; expected some of {sorted(_SHOOT | _CONT)}")
     shoot = ShootingOptions(**{k: v for k, v in raw.items() if k in _SHOOT})
     opts = ContinuationOptions(**{k: v for k, v in raw.items() if k in _CONT}, shooting=shoot, metrics=metrics)
-    return ContinuationSpec(str(data.get("name", "")), SystemAt(config, path), path, start, stop, opts)
+    both = data.get("both_ends", False)
+    if not isinstance(both, bool):
+        raise ConfigError("both_ends", f"expected true or false, got {both!r}")
+    return ContinuationSpec(str(data.get("name", "")), SystemAt(config, path), path, start, stop, opts, both)
 
 
-def run_continuation_study(spec: ContinuationSpec, out: str | Path, progress: bool = False) -> Branch:
-    """Run ``spec`` into the folder ``out`` (resuming from DIR/branch.nc if it is there)."""
+def run_continuation_study(spec: ContinuationSpec, out: str | Path, progress: bool = False) -> list[Branch]:
+    """Run ``spec`` into the folder ``out`` (resuming from DIR/branch.nc, and
+    DIR/branch_from_end.nc with ``both_ends``, where they are there); returns the branch, and
+    with ``both_ends`` the one from the end where it was needed (module docstring)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     nc = out / "branch.nc"
-    branch = continue_orbits(spec.system_at, spec.start, spec.stop, parameter=spec.parameter, options=spec.options,
-                             checkpoint=nc, progress=progress)  # fmt: skip
-    branch.save(nc)
+    kw = dict(parameter=spec.parameter, options=spec.options, checkpoint=nc, progress=progress)
+    if spec.both_ends:
+        branches = continue_from_both_ends(spec.system_at, spec.start, spec.stop, **kw)
+    else:
+        branches = [continue_orbits(spec.system_at, spec.start, spec.stop, **kw)]
+    for branch, path in zip(branches, (nc, from_end_path(nc))):
+        branch.save(path)
     metric = spec.options.metrics[0] if spec.options.metrics else "dte_p2p"
-    ax = branch.plot(metric=metric)
+    ax = None
+    for i, branch in enumerate(branches):
+        label = None if len(branches) == 1 else ("from start", "from end")[i]
+        ax = branch.plot(metric=metric, ax=ax, color=f"C{i}", label=label)
     ax.set_title(spec.name or spec.parameter)
     ax.figure.savefig(out / "branch.png", dpi=90)
-    return branch
+    return branches
 
 
 __all__ = ["ContinuationSpec", "SystemAt", "load_continuation", "continuation_from_dict", "run_continuation_study"]
