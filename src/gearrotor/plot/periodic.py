@@ -37,7 +37,7 @@ def plot_branch(branch, metric: str = "dte_p2p", ax=None, scale: float = 1.0, xs
                 first[s] = False
             ax.plot(p[start:end], y[start:end], "-" if s else "--", color=color, label=lab)
             start = k
-    seen = set()
+    seen = set(ax.get_legend_handles_labels()[1])  # a marker already in the legend (another branch's) once
     for b in branch.bifurcations():
         mk, name = MARKERS.get(b["label"], ("x", b["label"]))
         ax.plot(b["parameter"] * xscale, b[metric] * scale, mk, color="k", mfc="none",
