@@ -8,11 +8,10 @@ A study file names a base system, the continued parameter, its range and the met
     start = "1500 rpm"
     stop = "2500 rpm"
     metrics = ["dte_p2p", "dte_rms"]     # names of gearrotor.results.metrics.METRICS
+    both_ends = false                    # also from stop towards start where the branch does not reach stop
 
     [set]                                # fixed changes of the base: config path = value
     "mesh[0].backlash" = "20 um"
-
-    both_ends = false                    # also from stop towards start where the branch does not reach stop
 
     [continuation]                       # ContinuationOptions and ShootingOptions (all optional)
     ds = 0.05
