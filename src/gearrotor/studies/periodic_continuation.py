@@ -526,10 +526,14 @@ def continue_from_both_ends(system_of: Callable[[float], "System"], p0: float, p
     import warnings
 
     def run(a: float, b: float, ck):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", BranchTurnedBackWarning)
-            return continue_orbits(system_of, a, b, parameter=parameter, options=options, checkpoint=ck,
-                                   progress=progress)  # fmt: skip
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            branch = continue_orbits(system_of, a, b, parameter=parameter, options=options, checkpoint=ck,
+                                     progress=progress)  # fmt: skip
+        for w in caught:  # again, from the caller's line; the turned-back ones have their remedy here
+            if not issubclass(w.category, BranchTurnedBackWarning):
+                warnings.warn(w.message, w.category, stacklevel=3)
+        return branch
 
     first = run(p0, p1, checkpoint)
     if first.ds.attrs["end"] == "p1":
