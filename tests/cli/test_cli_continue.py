@@ -70,15 +70,20 @@ def test_branch_file_loads_in_a_fresh_process(tmp_path):
     assert r.stdout.strip() == "Branch", r.stderr
 
 
+def _continue(tmp_path, study: str, out):
+    """``gearrotor continue`` on ``study`` (the light pair beside it) into ``out``; the result."""
+    (tmp_path / "pair.toml").write_text(dumps(small_pair()))
+    (tmp_path / "study.toml").write_text(study)
+    return CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
+
+
 def test_continue_from_both_ends_writes_both_branches_and_resumes(tmp_path):
     """``both_ends = true``: the branch from start stops inside the range (max_points), so the
     branch from stop towards start is run too, into branch_from_end.nc/.csv, drawn in the same
     figure; the part that neither reached is named in a warning; a rerun resumes both."""
     study = STUDY.replace("[continuation]", "both_ends = true\n\n[continuation]")
-    (tmp_path / "pair.toml").write_text(dumps(small_pair()))
-    (tmp_path / "study.toml").write_text(study.format(n=2))
     out = tmp_path / "out"
-    r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
+    r = _continue(tmp_path, study.format(n=2), out)
     assert r.exit_code == 0, r.output
     assert "in mesh[0].damping_ratio from 0.07: 2 points, 2 stable; stopped inside the range" in r.output
     assert "in mesh[0].damping_ratio from 0.09: 2 points, 2 stable; INCOMPLETE" in r.output
@@ -90,8 +95,7 @@ def test_continue_from_both_ends_writes_both_branches_and_resumes(tmp_path):
     assert second.parameter[0] == 0.09 and np.all(np.diff(second.parameter) < 0)
     assert first.parameter[-1] < second.parameter[-1]  # the gap the warning names
     assert list(pd.read_csv(out / "branch_from_end.csv")["parameter"]) == list(second.parameter)
-    (tmp_path / "study.toml").write_text(study.format(n=3))
-    r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(out), "--no-progress"])
+    r = _continue(tmp_path, study.format(n=3), out)
     assert r.exit_code == 0, r.output
     again, again2 = load(out / "branch.nc"), load(out / "branch_from_end.nc")
     assert again.ds.sizes["point"] == again2.ds.sizes["point"] == 3
@@ -100,8 +104,6 @@ def test_continue_from_both_ends_writes_both_branches_and_resumes(tmp_path):
 
 
 def test_continue_both_ends_must_be_true_or_false(tmp_path):
-    (tmp_path / "pair.toml").write_text(dumps(small_pair()))
-    study = STUDY.replace("[continuation]", 'both_ends = "yes"\n\n[continuation]')
-    (tmp_path / "study.toml").write_text(study.format(n=2))
-    r = CliRunner().invoke(main, ["continue", str(tmp_path / "study.toml"), "--out", str(tmp_path / "o")])
+    r = _continue(tmp_path, STUDY.replace("[continuation]", 'both_ends = "yes"\n\n[continuation]').format(n=2),
+                  tmp_path / "o")
     assert r.exit_code != 0 and "both_ends" in r.output and "expected true or false" in r.output
