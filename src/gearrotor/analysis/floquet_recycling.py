@@ -274,9 +274,9 @@ def recycled_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, Mhat: np.
     dense = start is None or start[0].size != tracked
     if not dense:
         mu_t, Z_t = start
+    A = P @ Mh @ P  # the deflated model, formed again only where Mh changes (below)
     while True:
         info.iterations += 1
-        A = P @ Mh @ P
         if not dense:
             ref = refine_eigen(A, mu_t, Z_t, range(mu_t.size))
             dense = ref is None
@@ -315,6 +315,7 @@ def recycled_multipliers(op: PeriodMapOperator, y: np.ndarray, k: int, Mhat: np.
         pairs.extend(new)
         Q = np.column_stack([Q, D])
         Mh = secant_update(Mh, pairs)
+        A = P @ Mh @ P
     info.residual = info.distance * model_error
     mu, Z, trivial = split_speed_multiplier(mu, Z, w)
     order = np.argsort(-np.abs(mu), kind="stable")
