@@ -139,7 +139,7 @@ def test_a_branch_that_turns_back_says_what_it_did_not_reach(tmp_path):
     # the remedy, from both ends: the same first branch, then the one from 0.9, no warning left
     import warnings
 
-    from gearrotor.studies.periodic_continuation import continue_from_both_ends, from_end_path
+    from gearrotor.studies.both_ends import continue_from_both_ends, from_end_path
 
     ck = tmp_path / "both.nc"
     with warnings.catch_warnings():
@@ -160,7 +160,7 @@ def test_from_both_ends_names_the_part_neither_branch_reached():
     the end needs no second one."""
     from gearrotor.errors import ConfigError
     from gearrotor.studies import BranchStoppedWarning, BranchTurnedBackWarning
-    from gearrotor.studies.periodic_continuation import continue_from_both_ends
+    from gearrotor.studies.both_ends import continue_from_both_ends
 
     def bounded(Omega: float):
         if 0.75 < Omega < 0.85:

@@ -94,7 +94,9 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
     from functools import partial
 
     from ..analysis.periodic import ShootingOptions
-    from ..studies.periodic_continuation import ContinuationOptions, continue_from_both_ends
+    from ..studies.both_ends import continue_from_both_ends
+    from ..studies.branch import uncovered
+    from ..studies.periodic_continuation import ContinuationOptions
     from ..studies.sweep import SweepOptions, frequency_sweep
     from ..model.elements import rpm
 
@@ -130,11 +132,10 @@ def frequency_response(quick: bool = False, rpm_range: tuple[float, float, int] 
     stab_periods = sum(float(b.ds.attrs.get("stability_periods", 0.0)) for b in branches)
 
     cmp = compare(sweep, branches)
-    # the branches cover what the sweep covers where the first left the range past its end,
-    # or turned back and the second (from the end) came back past the first's farthest point;
-    # a branch that stopped inside the range covers less: its costs compare nothing
-    covers = branch.ds.attrs["end"] == "p1" or (
-        len(branches) == 2 and branches[1].complete and np.min(branches[1].parameter) <= np.max(branch.parameter))
+    # the branches cover what the sweep covers where no part of the range lies beyond them (the
+    # first left the range past its end, or the second came back past the first's farthest
+    # point) and the last one left the range: else their costs compare nothing
+    covers = uncovered(branches, float(speeds[0]), float(speeds[-1])) is None and branches[-1].complete
     whole = 1.0 if covers else math.nan
     end = branch.ds.attrs["end_reason"]
     if len(branches) == 2:

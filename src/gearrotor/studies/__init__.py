@@ -20,8 +20,9 @@ from .bow import AllowableBow, BowGrid, BowTolerance, MonteCarlo, allowable_bow,
 from .continuation import SweepOptions, continue_state, poincare_points
 from .paper import FIGURES, PAPER_CASES, case_file, case_label, paper_case, run_paper_study
 from .parameters import Normal, Uniform
+from .both_ends import continue_from_both_ends
 from .periodic_continuation import (Branch, BranchStoppedWarning, BranchTurnedBackWarning, ContinuationOptions,
-                                    continue_from_both_ends, continue_orbits)
+                                    continue_orbits)
 from .runner import Case, CaseOutput, Runner, run_cases
 from .runup import RunUp, run_up
 from .spec import GridStudy, StudySpec, load_study, loads_study, run_study

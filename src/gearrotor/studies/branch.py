@@ -138,7 +138,7 @@ def _mark_end(branch: "Branch", end: str, parameter: str, p0: float, p1: float, 
     branch.ds.attrs["end"] = end
     branch.ds.attrs["end_reason"] = END_REASONS[end]
     if end == "p0":  # it never reached p1 (it would have ended there): the rest of the range is not covered
-        far = unreached(branch, p0, p1)[0]
+        far = (uncovered([branch], p0, p1) or (float(p1),))[0]
         branch.ds.attrs["unreached"] = [far, float(p1)]
         warnings.warn(f"continuation in {parameter}: the branch turned back at {parameter} = {far:.6g} and left "
                       f"the range past its start {p0:.6g}: none of its points lies in {far:.6g} .. {p1:.6g}; the "
@@ -154,14 +154,15 @@ def _mark_end(branch: "Branch", end: str, parameter: str, p0: float, p1: float, 
                       "covers only part of the range", BranchStoppedWarning, stacklevel=3)  # fmt: skip
 
 
-def unreached(branch: "Branch", p0: float, p1: float) -> tuple[float, float]:
-    """The part (from, to) of the range p0 .. p1 beyond the branch's farthest point towards
-    ``p1`` (from == to == p1 where it reached p1)."""
-    p = np.asarray(branch.parameter, dtype=float)
-    far = float(np.max(p) if p1 >= p0 else np.min(p))
-    if (p1 - far) * (p1 - p0) <= 0:  # at or past p1
-        return float(p1), float(p1)
-    return far, float(p1)
+def uncovered(branches: "list[Branch]", p0: float, p1: float) -> tuple[float, float] | None:
+    """The part (from, to) of the range p0 .. p1 that none of ``branches`` reaches: beyond the
+    first one's (from ``p0``) farthest point towards ``p1``, and, where there is a second
+    (from ``p1`` towards ``p0``), short of its farthest point towards ``p0``; None where they
+    cover the range."""
+    sign = 1.0 if p1 >= p0 else -1.0
+    reach = float(np.max(sign * np.asarray(branches[0].parameter, dtype=float))) * sign
+    back = float(p1) if len(branches) < 2 else float(np.min(sign * np.asarray(branches[1].parameter))) * sign
+    return None if sign * (back - reach) <= 0 else (reach, back)
 
 
 def _branch(records: list[dict], parameter: str, opts: "ContinuationOptions", prob: "_Problem") -> Branch:
@@ -252,4 +253,4 @@ def _load_checkpoint(path):
             "t0": float(d.attrs["t0"])}
 
 
-__all__ = ["Branch", "BranchStoppedWarning", "BranchTurnedBackWarning", "END_REASONS", "unreached"]
+__all__ = ["Branch", "BranchStoppedWarning", "BranchTurnedBackWarning", "END_REASONS", "uncovered"]

@@ -24,7 +24,7 @@ The branch is written to DIR/branch.nc and DIR/branch.csv, its figure to DIR/bra
 continuation checkpoints DIR/branch.nc after every point, and a rerun of the same command
 resumes from the last point. With ``both_ends = true``, where the branch turns back and leaves
 past ``start`` (or stops inside the range), the branch from ``stop`` towards ``start``
-(:func:`~gearrotor.studies.periodic_continuation.continue_from_both_ends`) is written to
+(:func:`~gearrotor.studies.both_ends.continue_from_both_ends`) is written to
 DIR/branch_from_end.nc and .csv (checkpointed and resumed the same way) and drawn in the same
 figure.
 """
@@ -40,7 +40,8 @@ from ..analysis.periodic import ShootingOptions
 from ..errors import ConfigError
 from ..results.metrics import METRICS
 from .parameters import apply, base_config, build, si_value
-from .periodic_continuation import Branch, ContinuationOptions, continue_from_both_ends, continue_orbits, from_end_path
+from .both_ends import continue_from_both_ends, from_end_path
+from .periodic_continuation import Branch, ContinuationOptions, continue_orbits
 
 _TOP = {"name", "base", "parameter", "start", "stop", "metrics", "set", "continuation", "both_ends"}
 _SHOOT = {f.name for f in fields(ShootingOptions)}
