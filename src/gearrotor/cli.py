@@ -429,19 +429,17 @@ def continue_(study_file, out, no_progress):
     t0 = time.perf_counter()
     branches = run_continuation_study(spec, out, progress=not no_progress)
     wall = time.perf_counter() - t0
-    files = ["branch.nc", "branch.csv"]
+    both = len(branches) > 1
     for i, branch in enumerate(branches):
-        n = branch.ds.sizes["point"]
-        note = branch.end_note()
-        if len(branches) > 1:  # the second branch covers what the first did not reach
-            note = branch.ds.attrs["end_reason"] if i == 0 else note
-            files += ["branch_from_end.nc", "branch_from_end.csv"] if i else []
+        # with a second branch, the first's end is a fact, not a gap: the second covers it
+        note = branch.ds.attrs["end_reason"] if both and i == 0 else branch.end_note()
         ended = f"; {note}" if note else ""
-        which = "" if len(branches) == 1 else (f" from {spec.start:.6g}", f" from {spec.stop:.6g}")[i]
-        click.echo(f"continuation {spec.name or study_file.stem!r} in {spec.parameter}{which}: {n} points, "
-                   f"{int(branch.stable.sum())} stable{ended}")  # fmt: skip
+        which = (f" from {spec.start:.6g}", f" from {spec.stop:.6g}")[i] if both else ""
+        click.echo(f"continuation {spec.name or study_file.stem!r} in {spec.parameter}{which}: "
+                   f"{branch.ds.sizes['point']} points, {int(branch.stable.sum())} stable{ended}")  # fmt: skip
         for b in branch.bifurcations():
             click.echo(f"{b['label']} at {spec.parameter} = {b['parameter']:.6g}")
+    files = ["branch.nc", "branch.csv"] + (["branch_from_end.nc", "branch_from_end.csv"] if both else [])
     click.echo(f"wrote {out}/ ({', '.join(files + ['branch.png'])}) in {wall:.1f} s wall time")
 
 
